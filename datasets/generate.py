@@ -1,0 +1,831 @@
+#!/usr/bin/env python3
+"""Generate the two synthetic PMM (captive model test) campaigns shipped in ``datasets/``.
+
+The campaigns are produced from two published manoeuvring models, re-implemented here from the
+coefficient tables in ``shared/reference/coefficients.md`` (values read from Fossen's MSS toolbox,
+``CRAFT/SHIP/models/container.m`` and ``mariner.m``, commit 736b2c08):
+
+* ``container_son_nomoto`` -- Son & Nomoto (1981/1982) high-speed container ship (S-175 hull),
+  4 DOF (surge, sway, roll, yaw), with propeller (open-water K_T line) and Fujii rudder force.
+* ``mariner`` -- Mariner class cargo ship, Chislett & Strom-Tejsen (1965), 3 DOF Abkowitz model.
+
+Everything written is at full scale in SI units (m, s, kg, N, N m, rad). Each campaign folder
+holds ``vessel.json``, ``runs.csv`` and ``timeseries.csv`` in the format of DESIGN.md section 3.
+
+What the forces are
+-------------------
+Both published models are written in the prime system as ``M_total nu_dot = F(nu, phi, delta, n)``
+with ``M_total = M_RB + M_A``.  The rigid-body equations of motion are
+``M_RB nu_dot + C_RB(nu) nu = tau_H``; hence the force of the water on the hull (hydrodynamic +
+propeller + rudder + hydrostatic restoring, rigid-body inertia removed) is::
+
+    tau_H = F - M_A nu_dot + C_RB(nu) nu
+
+which is what ``X, Y, K, N`` in ``timeseries.csv`` hold (made dimensional, plus measurement noise).
+The PMM kinematics (and therefore ``nu_dot``) are prescribed analytically; nothing is integrated.
+A self-check (:func:`self_check`, run on every generation) verifies, for random states, that the
+accelerations MSS would compute from ``F`` (its closed-form inverse of the mass matrix) satisfy
+``M_RB nu_dot + C_RB nu == tau_H(nu, nu_dot)`` to 1e-10 relative.
+
+Usage::
+
+    python datasets/generate.py [--out DIR] [--seed 1]
+
+Only numpy and pandas are needed.  Output is deterministic for a given seed.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from dataclasses import dataclass
+from pathlib import Path
+import numpy as np
+import pandas as pd
+
+__all__ = [
+    "ContainerShip",
+    "Mariner",
+    "RunSpec",
+    "container_test_matrix",
+    "mariner_test_matrix",
+    "generate_campaign",
+    "write_campaign",
+    "kinematics",
+    "self_check",
+    "SelfCheckError",
+    "main",
+]
+
+FS = 10.0
+"""Sampling rate of every run, Hz (full scale)."""
+
+STATIC_DURATION = 20.0
+"""Duration of static (constant-state) runs, s (full scale)."""
+
+FLOAT_FORMAT = "%.7g"
+"""Number format of the CSV files (7 significant digits)."""
+
+# Noise model (see README.md, "Noise model").
+FORCE_NOISE_REL = 0.01      # x (standard deviation of the noise-free force of that DOF over the campaign)
+FORCE_NOISE_ABS = 5e-7      # x (1/2 rho U0^2 L^2) for X, Y; x (1/2 rho U0^2 L^3) for K, N
+KIN_NOISE_REL = 0.002       # x (max |signal| within the run) for v, r, p, phi
+THRUST_NOISE_REL = 0.003    # x (mean thrust of the run)
+
+ArrayDict = dict[str, np.ndarray]
+
+
+# ------------------------------------------------------------------------------------------------
+# Small helpers
+# ------------------------------------------------------------------------------------------------
+def _scaled_matrix(prime: np.ndarray, rotational: np.ndarray, half_rho_L3: float, L: float) -> np.ndarray:
+    """Make a prime mass-type matrix dimensional.
+
+    Entry (i, j) of a prime inertia matrix scales with ``1/2 rho L^(3 + s_i + s_j)`` where ``s = 1``
+    for a rotational DOF (p, r) and 0 for a translational one (u, v).  This follows from
+    ``X' = X / (1/2 rho U^2 L^2)``, ``N' = N / (1/2 rho U^2 L^3)``, ``udot' = udot L / U^2`` and
+    ``rdot' = rdot L^2 / U^2``.
+    """
+    s = rotational.astype(float)
+    return prime * half_rho_L3 * L ** (s[:, None] + s[None, :])
+
+
+def _poly(coeffs: dict[str, float], terms: ArrayDict) -> np.ndarray:
+    """Sum of coefficient x regressor over the names in ``coeffs``."""
+    return sum(value * terms[name] for name, value in coeffs.items())
+
+
+def _force_scale(U: np.ndarray, rho: float, L: float, rotational: np.ndarray) -> np.ndarray:
+    """Factors (N, ndof) turning prime forces into N (translational) and N m (rotational)."""
+    q = 0.5 * rho * U**2 * L**2
+    return q[:, None] * L ** rotational.astype(float)[None, :]
+
+
+# ------------------------------------------------------------------------------------------------
+# Son & Nomoto container ship, 4 DOF
+# ------------------------------------------------------------------------------------------------
+class ContainerShip:
+    """Son & Nomoto (1982) container ship as in MSS ``container.m`` (with the 2001 ``my`` and the
+    2022 ``uP`` corrections).
+
+    State order is ``nu = [u, v, p, r]`` (m/s, m/s, rad/s, rad/s), roll angle ``phi`` (rad), rudder
+    angle ``delta`` (rad, positive gives a positive yaw moment, i.e. a starboard turn) and propeller
+    speed ``n`` (1/s).  Prime quantities use the instantaneous total speed ``U = sqrt(u^2 + v^2)``:
+    ``u' = u/U``, ``v' = v/U``, ``p' = pL/U``, ``r' = rL/U``.
+    """
+
+    name = "container_son_nomoto"
+    dofs = ("X", "Y", "K", "N")
+    rotational = np.array([False, False, True, True])
+
+    # Main data (full scale)
+    L = 175.0
+    B = 25.40
+    dF, dA, d = 8.00, 9.00, 8.50
+    nabla = 21222.0
+    KM, KB = 10.39, 4.6154
+    GM = 0.3
+    AR = 33.0376
+    Delta = 1.8219
+    D = 6.533
+    rho = 1025.0
+    g = 9.81
+    t_ded = 0.175
+    U0 = 7.0
+
+    # Inertia (prime)
+    m, mx, my = 0.00792, 0.000238, 0.007049
+    Ix, Iz = 0.0000176, 0.000456
+    Jx, Jz = 0.0000034, 0.000419
+    alphay, lx, ly = 0.05, 0.0313, 0.0313
+
+    # Hydrodynamic derivatives (prime)
+    X = dict(uu=-0.0004226, vr=-0.00311, rr=0.00020, phiphi=-0.00020, vv=-0.00386)
+    Y = dict(v=-0.0116, r=0.00242, p=0.0, phi=-0.000063, vvv=-0.109, rrr=0.00177, vvr=0.0214,
+             vrr=-0.0405, vvphi=0.04605, vphiphi=0.00304, rrphi=0.009325, rphiphi=-0.001368)
+    K = dict(v=0.0003026, r=-0.000063, p=-0.0000075, phi=-0.000021, vvv=0.002843, rrr=-0.0000462,
+             vvr=-0.000588, vrr=0.0010565, vvphi=-0.0012012, vphiphi=-0.0000793, rrphi=-0.000243,
+             rphiphi=0.00003569)
+    N = dict(v=-0.0038545, r=-0.00222, p=0.000213, phi=-0.0001424, vvv=0.001492, rrr=-0.00229,
+             vvr=-0.0424, vrr=0.00156, vvphi=-0.019058, vphiphi=-0.0053766, rrphi=-0.0038592,
+             rphiphi=0.0024195)
+    # Propeller and rudder
+    kk, epsilon, xR, wp, tau, xp = 0.631, 0.921, -0.5, 0.184, 1.09, -0.526
+    cpv, cpr, ga, cRr, cRrrr, cRrrv = 0.0, 0.0, 0.088, -0.156, -0.275, 1.96
+    cRX, aH, zR, xH = 0.71, 0.237, 0.033, -0.48
+    KT0, KT1 = 0.527, -0.455          # open water: KT = KT0 + KT1 J
+
+    def __init__(self) -> None:
+        self.half_rho_L3 = 0.5 * self.rho * self.L**3
+        self.mass = self.m * self.half_rho_L3                       # kg
+        self.KG = self.KM - self.GM                                 # m above keel
+        self.zG = self.d - self.KG                                  # m, z down from the waterline
+        rb = np.diag([self.m, self.m, self.Ix, self.Iz])
+        ma = np.zeros((4, 4))
+        ma[0, 0] = self.mx
+        ma[1:, 1:] = [[self.my, -self.my * self.ly, self.my * self.alphay],
+                      [-self.my * self.ly, self.Jx, 0.0],
+                      [self.my * self.alphay, 0.0, self.Jz]]
+        self.M_RB_prime, self.M_A_prime = rb, ma
+        self.M_RB = _scaled_matrix(rb, self.rotational, self.half_rho_L3, self.L)   # kg, kg m, kg m^2
+        self.M_A = _scaled_matrix(ma, self.rotational, self.half_rho_L3, self.L)
+
+    # --- published model ------------------------------------------------------------------------
+    def propeller(self, u: np.ndarray, v: np.ndarray, r: np.ndarray, n: np.ndarray) -> ArrayDict:
+        """Propeller inflow, advance ratio, K_T and thrust (N) for dimensional u, v, r (m/s, rad/s)
+        and n (1/s).  ``uP = u [(1 - wp) + tau ((v' + xp r')^2 + cpv v' + cpr r')]``,
+        ``J = uP/(n D)``, ``K_T = 0.527 - 0.455 J``, ``T = rho n|n| D^4 K_T``."""
+        U = np.hypot(u, v)
+        vp, rp = v / U, r * self.L / U
+        uP = u * ((1 - self.wp) + self.tau * ((vp + self.xp * rp) ** 2 + self.cpv * vp + self.cpr * rp))
+        J = uP / (n * self.D)
+        KT = self.KT0 + self.KT1 * J
+        T = self.rho * n * np.abs(n) * self.D**4 * KT
+        return dict(uP=uP, J=J, KT=KT, T=T)
+
+    def published_forces(self, u, v, p, r, phi, delta, n) -> tuple[np.ndarray, np.ndarray]:
+        """Right-hand side F of the published model, dimensional (N, ndof): X, Y (N), K, N (N m).
+
+        Returns ``(F, T)`` with ``T`` the propeller thrust (N).  Inputs are dimensional arrays of
+        equal shape: u, v (m/s), p, r (rad/s), phi, delta (rad), n (1/s).
+        """
+        u, v, p, r, phi, delta, n = np.broadcast_arrays(*(np.asarray(a, float) for a in (u, v, p, r, phi, delta, n)))
+        L = self.L
+        U = np.hypot(u, v)
+        up, vp, pp, rp = u / U, v / U, p * L / U, r * L / U
+        prop = self.propeller(u, v, r, n)
+        Tp = prop["T"] / (0.5 * self.rho * U**2 * L**2)
+        uPp, J, KT = prop["uP"] / U, prop["J"], prop["KT"]
+        vR = self.ga * vp + self.cRr * rp + self.cRrrr * rp**3 + self.cRrrv * rp**2 * vp
+        uR = uPp * self.epsilon * np.sqrt(1 + 8 * self.kk * KT / (np.pi * J**2))
+        alphaR = delta + np.arctan(vR / uR)
+        FN = -((6.13 * self.Delta) / (self.Delta + 2.25)) * (self.AR / L**2) * (uR**2 + vR**2) * np.sin(alphaR)
+        W = self.rho * self.g * self.nabla / (0.5 * self.rho * L**2 * U**2)
+        GMp = self.GM / L
+
+        terms = dict(v=vp, r=rp, p=pp, phi=phi, vvv=vp**3, rrr=rp**3, vvr=vp**2 * rp, vrr=vp * rp**2,
+                     vvphi=vp**2 * phi, vphiphi=vp * phi**2, rrphi=rp**2 * phi, rphiphi=rp * phi**2)
+        Xc = self.X
+        X = (Xc["uu"] * up**2 + (1 - self.t_ded) * Tp + Xc["vr"] * vp * rp + Xc["vv"] * vp**2
+             + Xc["rr"] * rp**2 + Xc["phiphi"] * phi**2 + self.cRX * FN * np.sin(delta)
+             + (self.m + self.my) * vp * rp)
+        Y = _poly(self.Y, terms) + (1 + self.aH) * FN * np.cos(delta) - (self.m + self.mx) * up * rp
+        K = (_poly(self.K, terms) - (1 + self.aH) * self.zR * FN * np.cos(delta) + self.mx * self.lx * up * rp
+             - W * GMp * phi)
+        N = _poly(self.N, terms) + (self.xR + self.aH * self.xH) * FN * np.cos(delta)
+        Fp = np.stack([X, Y, K, N], axis=-1)
+        return Fp * _force_scale(U.ravel(), self.rho, L, self.rotational).reshape(Fp.shape), prop["T"]
+
+    def mss_accelerations(self, u, v, p, r, phi, delta, n) -> np.ndarray:
+        """nu_dot (N, 4) as MSS ``container.m`` computes it (closed form with ``detM``), dimensional.
+
+        Independent of :attr:`M_A` on purpose: this is the reference for :func:`self_check`.
+        """
+        F, _ = self.published_forces(u, v, p, r, phi, delta, n)
+        U = np.hypot(u, v)
+        L = self.L
+        q = (0.5 * self.rho * U**2 * L**2)
+        X, Y, K, N = F[:, 0] / q, F[:, 1] / q, F[:, 2] / (q * L), F[:, 3] / (q * L)
+        m11 = self.m + self.mx
+        m22, m32, m42 = self.m + self.my, -self.my * self.ly, self.my * self.alphay
+        m33, m44 = self.Ix + self.Jx, self.Iz + self.Jz
+        detM = m22 * m33 * m44 - m32**2 * m44 - m42**2 * m33
+        udot = X * (U**2 / L) / m11
+        vdot = -((-m33 * m44 * Y + m32 * m44 * K + m42 * m33 * N) / detM) * (U**2 / L)
+        rdot = ((-m42 * m33 * Y + m32 * m42 * K + N * m22 * m33 - N * m32**2) / detM) * (U**2 / L**2)
+        pdot = ((-m32 * m44 * Y + K * m22 * m44 - K * m42**2 + m32 * m42 * N) / detM) * (U**2 / L**2)
+        return np.stack([udot, vdot, pdot, rdot], axis=-1)
+
+    # --- rigid body -----------------------------------------------------------------------------
+    def coriolis_rb(self, nu: np.ndarray) -> np.ndarray:
+        """C_RB(nu) nu (N, 4), dimensional: ``[-m v r, m u r, 0, 0]`` (xG = zG = 0 as published)."""
+        u, v, r = nu[:, 0], nu[:, 1], nu[:, 3]
+        z = np.zeros_like(u)
+        return np.stack([-self.mass * v * r, self.mass * u * r, z, z], axis=-1)
+
+    def hull_forces(self, nu: np.ndarray, nudot: np.ndarray, phi, delta, n) -> tuple[np.ndarray, np.ndarray]:
+        """tau_H = F - M_A nu_dot + C_RB(nu) nu (N, 4) and thrust T (N).
+
+        ``nu``, ``nudot``: (N, 4) arrays of [u, v, p, r] (m/s, rad/s) and their time derivatives
+        (m/s^2, rad/s^2); ``phi``, ``delta`` (rad), ``n`` (1/s) broadcastable to (N,).
+        """
+        F, T = self.published_forces(nu[:, 0], nu[:, 1], nu[:, 2], nu[:, 3], phi, delta, n)
+        return F - nudot @ self.M_A.T + self.coriolis_rb(nu), T
+
+    def self_propulsion_rps(self, U):
+        """Propeller speed n (1/s) giving X = 0 at u = U (m/s, scalar or array), v = r = phi = delta = 0 (exact).
+
+        With ``uP = (1 - wp) U`` and ``n = uP/(J D)``, ``(1 - t) T = -Xuu 1/2 rho U^2 L^2`` becomes
+        the quadratic ``c J^2 - KT1 a J - KT0 a = 0`` with ``a = (1 - t)(1 - wp)^2 D^2`` and
+        ``c = -Xuu L^2 / 2``; J is independent of U and n is proportional to U.
+        """
+        a = (1 - self.t_ded) * (1 - self.wp) ** 2 * self.D**2
+        c = -self.X["uu"] * self.L**2 / 2
+        J = (self.KT1 * a + np.sqrt((self.KT1 * a) ** 2 + 4 * c * self.KT0 * a)) / (2 * c)
+        return (1 - self.wp) * np.asarray(U, float) / (J * self.D)
+
+    # --- particulars ----------------------------------------------------------------------------
+    def vessel(self) -> dict:
+        """Particulars for ``vessel.json`` (full scale, SI)."""
+        k5 = self.half_rho_L3 * self.L**2
+        return {
+            "name": "Son & Nomoto high-speed container ship (S-175), 4 DOF",
+            "L": self.L, "B": self.B, "T": self.d, "displacement": self.nabla,
+            "rho": self.rho, "g": self.g, "mass": round(self.mass, 1),
+            "Ix": round(self.Ix * k5, 1), "Iz": round(self.Iz * k5, 1),
+            "xG": 0.0, "zG": round(self.zG, 4), "GM": self.GM, "U0": self.U0, "scale": 1.0,
+            "prime": False, "forces_include_inertia": False,
+            "source": ("Synthetic PMM campaign generated by datasets/generate.py from the Son & Nomoto "
+                       "(1981/1982) coefficient set as implemented in MSS CRAFT/SHIP/models/container.m "
+                       "(Fossen, MIT licence; commit 736b2c08). mass, Ix, Iz from the prime values "
+                       "m'=0.00792, Ix'=0.0000176, Iz'=0.000456 with rho=1025; zG = d - (KM - GM). "
+                       "The generating model has no CG offset in M_RB (xG = zG = 0 there). "
+                       "hull wind/lateral areas are estimates. See datasets/README.md."),
+            "hull": {
+                "propeller_diameter": self.D,
+                "rudder_area": self.AR,
+                "rudder_aspect_ratio": self.Delta,
+                "draft_fore": self.dF, "draft_aft": self.dA,
+                "KM": self.KM, "KB": self.KB,
+                "thrust_deduction": self.t_ded, "wake_fraction": self.wp,
+                "frontal_wind_area": 450.0,
+                "lateral_wind_area": 2500.0,
+                "lateral_underwater_area": 1460.0,
+            },
+        }
+
+
+# ------------------------------------------------------------------------------------------------
+# Mariner, 3 DOF
+# ------------------------------------------------------------------------------------------------
+class Mariner:
+    """Mariner class cargo ship (Chislett & Strom-Tejsen 1965) as in MSS ``mariner.m``.
+
+    State order is ``nu = [u, v, r]`` with ``u`` the TOTAL surge speed (m/s) here; the model's
+    surge variable is the perturbation ``u - U0`` with ``U0 = 7.7175 m/s``.  Prime quantities:
+    ``u' = (u - U0)/U``, ``v' = v/U``, ``r' = rL/U`` with ``U = sqrt(u^2 + v^2)``.  Rudder angle
+    ``delta`` (rad) as in the published equations: positive delta gives a NEGATIVE yaw moment
+    (MSS flips the sign of the command to make a positive input turn to starboard).
+    """
+
+    name = "mariner"
+    dofs = ("X", "Y", "N")
+    rotational = np.array([False, False, True])
+
+    L = 160.93
+    U0 = 7.7175
+    rho = 1025.0          # not part of the prime set; sea water assumed for the dimensional data
+    g = 9.81
+    m, Iz, xG = 798e-5, 39.2e-5, -0.023      # prime; Iz about the origin (midship)
+
+    Xudot, Yvdot, Yrdot, Nvdot, Nrdot = -42e-5, -748e-5, -9.354e-5, 4.646e-5, -43.8e-5
+    X = dict(u=-184e-5, uu=-110e-5, uuu=-215e-5, vv=-899e-5, rr=18e-5, rv=798e-5, dd=-95e-5,
+             udd=-190e-5, vd=93e-5, uvd=93e-5)
+    Y = dict(v=-1160e-5, r=-499e-5, vvv=-8078e-5, vvr=15356e-5, vu=-1160e-5, ru=-499e-5, d=278e-5,
+             ddd=-90e-5, ud=556e-5, uud=278e-5, vdd=-4e-5, vvd=1190e-5, c0=-4e-5, c0u=-8e-5, c0uu=-4e-5)
+    N = dict(v=-264e-5, r=-166e-5, vvv=1636e-5, vvr=-5483e-5, vu=-264e-5, ru=-166e-5, d=-139e-5,
+             ddd=45e-5, ud=-278e-5, uud=-139e-5, vdd=13e-5, vvd=-489e-5, c0=3e-5, c0u=6e-5, c0uu=3e-5)
+
+    # Particulars that are NOT part of the published prime set (estimates, see README)
+    B_est, T_est = 23.17, 8.23
+    GM_est, zG_est = 1.0, -0.6
+    propeller_diameter_est, rudder_area_est = 6.7, 29.4
+
+    def __init__(self) -> None:
+        self.half_rho_L3 = 0.5 * self.rho * self.L**3
+        self.mass = self.m * self.half_rho_L3
+        self.xG_m = self.xG * self.L
+        self.Iz_origin = self.Iz * self.half_rho_L3 * self.L**2
+        rb = np.array([[self.m, 0, 0], [0, self.m, self.m * self.xG], [0, self.m * self.xG, self.Iz]])
+        ma = -np.array([[self.Xudot, 0, 0], [0, self.Yvdot, self.Yrdot], [0, self.Nvdot, self.Nrdot]])
+        self.M_RB_prime, self.M_A_prime = rb, ma
+        self.M_RB = _scaled_matrix(rb, self.rotational, self.half_rho_L3, self.L)
+        self.M_A = _scaled_matrix(ma, self.rotational, self.half_rho_L3, self.L)
+
+    def published_forces(self, u, v, r, delta) -> np.ndarray:
+        """Right-hand side F of the published model, dimensional (N, 3): X, Y (N), N (N m).
+
+        ``u`` is the total surge speed (m/s), v (m/s), r (rad/s), delta (rad).
+        """
+        u, v, r, delta = np.broadcast_arrays(*(np.asarray(a, float) for a in (u, v, r, delta)))
+        U = np.hypot(u, v)
+        up, vp, rp, d = (u - self.U0) / U, v / U, r * self.L / U, delta
+        Xc = self.X
+        X = (Xc["u"] * up + Xc["uu"] * up**2 + Xc["uuu"] * up**3 + Xc["vv"] * vp**2 + Xc["rr"] * rp**2
+             + Xc["rv"] * rp * vp + Xc["dd"] * d**2 + Xc["udd"] * up * d**2 + Xc["vd"] * vp * d
+             + Xc["uvd"] * up * vp * d)
+        terms = dict(v=vp, r=rp, vvv=vp**3, vvr=vp**2 * rp, vu=vp * up, ru=rp * up, d=d, ddd=d**3,
+                     ud=up * d, uud=up**2 * d, vdd=vp * d**2, vvd=vp**2 * d, c0=np.ones_like(up),
+                     c0u=up, c0uu=up**2)
+        Y = _poly(self.Y, terms)
+        N = _poly(self.N, terms)
+        Fp = np.stack([X, Y, N], axis=-1)
+        return Fp * _force_scale(U.ravel(), self.rho, self.L, self.rotational).reshape(Fp.shape)
+
+    def mss_accelerations(self, u, v, r, delta) -> np.ndarray:
+        """nu_dot (N, 3) as MSS ``mariner.m`` computes it (closed form with ``detM22``), dimensional."""
+        F = self.published_forces(u, v, r, delta)
+        U = np.hypot(u, v)
+        L = self.L
+        q = 0.5 * self.rho * U**2 * L**2
+        X, Y, N = F[:, 0] / q, F[:, 1] / q, F[:, 2] / (q * L)
+        m11 = self.m - self.Xudot
+        m22 = self.m - self.Yvdot
+        m23 = self.m * self.xG - self.Yrdot
+        m32 = self.m * self.xG - self.Nvdot
+        m33 = self.Iz - self.Nrdot
+        detM22 = m22 * m33 - m23 * m32
+        udot = X * (U**2 / L) / m11
+        vdot = -(-m33 * Y + m23 * N) * (U**2 / L) / detM22
+        rdot = (-m32 * Y + m22 * N) * (U**2 / L**2) / detM22
+        return np.stack([udot, vdot, rdot], axis=-1)
+
+    def coriolis_rb(self, nu: np.ndarray) -> np.ndarray:
+        """C_RB(nu) nu (N, 3), dimensional (Fossen): ``[-m (v + xG r) r, m u r, m xG u r]``."""
+        u, v, r = nu[:, 0], nu[:, 1], nu[:, 2]
+        m, xG = self.mass, self.xG_m
+        return np.stack([-m * (v + xG * r) * r, m * u * r, m * xG * u * r], axis=-1)
+
+    def hull_forces(self, nu: np.ndarray, nudot: np.ndarray, delta) -> np.ndarray:
+        """tau_H = F - M_A nu_dot + C_RB(nu) nu (N, 3): X, Y (N), N (N m).
+
+        ``nu`` = [u (total), v, r] (N, 3) in m/s, rad/s; ``nudot`` its derivative; delta (rad).
+        """
+        F = self.published_forces(nu[:, 0], nu[:, 1], nu[:, 2], delta)
+        return F - nudot @ self.M_A.T + self.coriolis_rb(nu)
+
+    def vessel(self) -> dict:
+        """Particulars for ``vessel.json`` (full scale, SI).  Iz is about the CG."""
+        Iz_cg = self.Iz_origin - self.mass * self.xG_m**2
+        Ix_est = self.mass * (0.35 * self.B_est) ** 2
+        return {
+            "name": "Mariner class cargo ship, 3 DOF",
+            "L": self.L, "B": self.B_est, "T": self.T_est,
+            "displacement": round(self.mass / self.rho, 1),
+            "rho": self.rho, "g": self.g, "mass": round(self.mass, 1),
+            "Ix": round(Ix_est, 1), "Iz": round(Iz_cg, 1),
+            "xG": round(self.xG_m, 5), "zG": self.zG_est, "GM": self.GM_est, "U0": self.U0, "scale": 1.0,
+            "prime": False, "forces_include_inertia": False,
+            "source": ("Synthetic PMM campaign generated by datasets/generate.py from the Mariner class "
+                       "coefficient set (Chislett & Strom-Tejsen 1965, HyA Lyngby Hy-5) as implemented in "
+                       "MSS CRAFT/SHIP/models/mariner.m (Fossen, MIT licence; commit 736b2c08). mass, xG, "
+                       "Iz from m'=798e-5, xG'=-0.023, Iz'=39.2e-5 (about midship; Iz here is about the CG = "
+                       "Iz_O - m xG^2) with rho=1025 assumed. B, T, GM, zG, Ix and the hull data are "
+                       "estimates (not used by the 3-DOF data). See datasets/README.md."),
+            "hull": {
+                "propeller_diameter": self.propeller_diameter_est,
+                "rudder_area": self.rudder_area_est,
+            },
+        }
+
+
+# ------------------------------------------------------------------------------------------------
+# Test matrix and PMM kinematics
+# ------------------------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class RunSpec:
+    """One captive run.
+
+    test_type : DESIGN.md test type.
+    U : carriage speed (m/s).
+    beta_deg : drift angle (deg); the body velocity is u = U cos(beta), v = -U sin(beta).
+    phi_deg : static heel angle (deg).
+    delta_deg : rudder angle (deg), fixed during the run.
+    motion : None (static), ``"sway"``, ``"yaw"`` or ``"roll"`` (harmonic PMM motion).
+    amplitude : sway amplitude a (m), yaw amplitude psi_a (rad) or roll amplitude phi_a (rad).
+    omega : circular frequency of the harmonic motion (rad/s).
+    periods : number of periods recorded (harmonic runs).
+    n_factor : propeller rps as a multiple of the self-propulsion rps at U (container only).
+    note : free text for ``runs.csv``.
+    """
+
+    test_type: str
+    U: float
+    beta_deg: float = 0.0
+    phi_deg: float = 0.0
+    delta_deg: float = 0.0
+    motion: str | None = None
+    amplitude: float = 0.0
+    omega: float = 0.0
+    periods: float = 0.0
+    n_factor: float = 1.0
+    note: str = ""
+
+    @property
+    def duration(self) -> float:
+        """Recorded duration (s)."""
+        return self.periods * 2 * np.pi / self.omega if self.motion else STATIC_DURATION
+
+
+def sway(test_type: str, U: float, L: float, vpa: float, wp: float, periods: float = 2, **kw) -> RunSpec:
+    """Pure sway with non-dimensional velocity amplitude v'a = a omega/U and frequency omega' = omega L/U."""
+    omega = wp * U / L
+    return RunSpec(test_type, U, motion="sway", amplitude=vpa * U / omega, omega=omega, periods=periods,
+                   note=f"v'a={vpa:.3f} omega'={wp:.2f}", **kw)
+
+
+def yaw(test_type: str, U: float, L: float, rpa: float, wp: float, periods: float = 2, **kw) -> RunSpec:
+    """Pure yaw (or yaw with drift) with r'a = psi_a omega L/U and omega' = omega L/U."""
+    return RunSpec(test_type, U, motion="yaw", amplitude=rpa / wp, omega=wp * U / L, periods=periods,
+                   note=f"r'a={rpa:.3f} omega'={wp:.2f}", **kw)
+
+
+def roll(U: float, L: float, phia_deg: float, period: float, periods: float = 2, **kw) -> RunSpec:
+    """Forced roll phi = phi_a sin(omega t) with the given period (s)."""
+    omega = 2 * np.pi / period
+    return RunSpec("pure_roll", U, motion="roll", amplitude=np.deg2rad(phia_deg), omega=omega,
+                   periods=periods, note=f"roll period {period:g} s omega'={omega * L / U:.2f}", **kw)
+
+
+def container_test_matrix() -> list[RunSpec]:
+    """The container-ship campaign (4 DOF), speeds 5.0 / 7.0 / 8.5 m/s plus resistance speeds."""
+    L, U0 = ContainerShip.L, ContainerShip.U0
+    runs: list[RunSpec] = []
+    runs += [RunSpec("resistance", U) for U in (4.0, 5.0, 6.0, 7.0, 8.0, 8.5)]
+    runs += [RunSpec("other", U, n_factor=f, note=f"propeller load variation n = {f:g} x n_SP")
+             for U in (5.0, 7.0) for f in (0.8, 1.2)]
+    for U, betas in ((U0, (-12, -8, -4, -2, 2, 4, 8, 12)), (5.0, (-8, -4, 4, 8, 12)), (8.5, (-8, -4, 4, 8, 12))):
+        runs += [RunSpec("static_drift", U, beta_deg=b) for b in betas]
+    for U, phis in ((U0, (-10, -5, -2, 2, 5, 10)), (8.5, (-5, 5, 10))):
+        runs += [RunSpec("static_heel", U, phi_deg=f) for f in phis]
+    combos = ((U0, 4, 5), (U0, 4, -5), (U0, 8, 5), (U0, 8, -5), (U0, -8, 5), (U0, 8, 10), (5.0, 8, 5), (5.0, 8, -5))
+    runs += [RunSpec("static_drift", U, beta_deg=b, phi_deg=f, note="drift + heel") for U, b, f in combos]
+    for U, deltas in ((U0, (-10, -5, 5, 10)), (5.0, (-10, 10)), (8.5, (-10, 10))):
+        runs += [RunSpec("static_rudder", U, delta_deg=d) for d in deltas]
+    runs += [RunSpec("static_rudder", U0, beta_deg=b, delta_deg=d, note="drift + rudder")
+             for b, d in ((8, 10), (-8, 10), (4, -10))]
+    for U, cases in ((U0, ((0.10, 2.0), (0.15, 2.5), (0.20, 3.0))), (5.0, ((0.10, 2.5), (0.15, 3.0))),
+                     (8.5, ((0.10, 2.0), (0.15, 3.0)))):
+        runs += [sway("pure_sway", U, L, vpa, wp) for vpa, wp in cases]
+    for U, cases in ((U0, ((0.15, 2.0), (0.30, 2.5), (0.45, 3.0), (0.60, 3.0))),
+                     (5.0, ((0.20, 2.5), (0.40, 3.0), (0.60, 3.0))), (8.5, ((0.20, 2.0), (0.40, 2.5), (0.60, 3.0)))):
+        runs += [yaw("pure_yaw", U, L, rpa, wp) for rpa, wp in cases]
+    for U, b in ((U0, -8), (U0, -4), (U0, 4), (U0, 8), (5.0, 8), (8.5, -8)):
+        runs += [yaw("yaw_drift", U, L, 0.40, 3.0, beta_deg=b)]
+    runs += [roll(U0, L, 5, 25), roll(U0, L, 5, 33), roll(U0, L, 5, 45), roll(U0, L, 10, 33),
+             roll(5.0, L, 8, 25), roll(U0, L, 8, 33, beta_deg=8), roll(U0, L, 5, 25, beta_deg=-4)]
+    return runs
+
+
+def mariner_test_matrix() -> list[RunSpec]:
+    """The Mariner campaign (3 DOF), speeds 6.0 / 7.7175 / 9.0 m/s plus resistance speeds."""
+    L, U0 = Mariner.L, Mariner.U0
+    runs: list[RunSpec] = []
+    runs += [RunSpec("resistance", U) for U in (5.5, 6.0, 6.9, U0, 8.4, 9.0)]
+    for U, betas in ((U0, (-12, -8, -4, -2, 2, 4, 8, 12)), (6.0, (-8, -4, 4, 8)), (9.0, (-8, -4, 4, 8))):
+        runs += [RunSpec("static_drift", U, beta_deg=b) for b in betas]
+    for U, deltas in ((U0, (-20, -10, -5, 5, 10, 20)), (6.0, (-10, 20)), (9.0, (-10, 20))):
+        runs += [RunSpec("static_rudder", U, delta_deg=d) for d in deltas]
+    runs += [RunSpec("static_rudder", U0, beta_deg=b, delta_deg=d, note="drift + rudder")
+             for b, d in ((4, 10), (8, -10), (-8, 20), (8, 20))]
+    for U, cases in ((U0, ((0.10, 2.0), (0.15, 2.5), (0.20, 3.0))), (6.0, ((0.15, 2.5),)), (9.0, ((0.15, 2.5),))):
+        runs += [sway("pure_sway", U, L, vpa, wp) for vpa, wp in cases]
+    for U, cases in ((U0, ((0.20, 2.0), (0.40, 2.5), (0.60, 3.0))), (6.0, ((0.30, 2.0), (0.60, 3.0))),
+                     (9.0, ((0.30, 2.0), (0.60, 3.0)))):
+        runs += [yaw("pure_yaw", U, L, rpa, wp) for rpa, wp in cases]
+    for U, b in ((U0, -8), (U0, -4), (U0, 4), (U0, 8), (6.0, 8), (9.0, 8)):
+        runs += [yaw("yaw_drift", U, L, 0.40, 2.5, beta_deg=b)]
+    return runs
+
+
+def kinematics(spec: RunSpec) -> ArrayDict:
+    """Noise-free PMM kinematics of a run and their analytic time derivatives.
+
+    Returns arrays t (s), u, v (m/s), p, r (rad/s), phi (rad), delta (rad) and udot, vdot (m/s^2),
+    pdot, rdot (rad/s^2).  Harmonic motions (time t from 0):
+
+    * sway:  v = v0 - a w cos(w t),            vdot = a w^2 sin(w t)
+    * yaw:   r = psi_a w cos(w t),             rdot = -psi_a w^2 sin(w t)
+    * roll:  phi = phi_a sin(w t), p = phi_a w cos(w t), pdot = -phi_a w^2 sin(w t)
+
+    with the carriage/drift part u = U cos(beta), v0 = -U sin(beta) constant.
+    """
+    n_samples = int(np.floor(spec.duration * FS + 1e-9)) + 1
+    t = np.arange(n_samples) / FS
+    beta = np.deg2rad(spec.beta_deg)
+    one, zero = np.ones_like(t), np.zeros_like(t)
+    k = dict(t=t, u=spec.U * np.cos(beta) * one, v=-spec.U * np.sin(beta) * one, p=zero.copy(), r=zero.copy(),
+             phi=np.deg2rad(spec.phi_deg) * one, delta=np.deg2rad(spec.delta_deg) * one,
+             udot=zero.copy(), vdot=zero.copy(), pdot=zero.copy(), rdot=zero.copy())
+    w, a = spec.omega, spec.amplitude
+    s, c = np.sin(w * t), np.cos(w * t)
+    if spec.motion == "sway":
+        k["v"] = k["v"] - a * w * c
+        k["vdot"] = a * w**2 * s
+    elif spec.motion == "yaw":
+        k["r"] = a * w * c
+        k["rdot"] = -a * w**2 * s
+    elif spec.motion == "roll":
+        k["phi"] = k["phi"] + a * s
+        k["p"] = a * w * c
+        k["pdot"] = -a * w**2 * s
+    elif spec.motion is not None:
+        raise ValueError(f"unknown motion {spec.motion!r}")
+    return k
+
+
+# ------------------------------------------------------------------------------------------------
+# Campaign generation
+# ------------------------------------------------------------------------------------------------
+def _runs_table(specs: list[RunSpec], notes: list[str]) -> pd.DataFrame:
+    """runs.csv content; descriptors left blank (NaN) where they do not apply."""
+    rows = []
+    for i, (s, note) in enumerate(zip(specs, notes), start=1):
+        drift = s.beta_deg != 0 or s.test_type in ("static_drift", "yaw_drift")
+        heel = s.phi_deg != 0 or s.test_type == "static_heel"
+        rudder = s.delta_deg != 0 or s.test_type == "static_rudder"
+        rows.append(dict(run=f"R{i:03d}", test_type=s.test_type, U=s.U,
+                         beta_deg=s.beta_deg if drift else np.nan, phi_deg=s.phi_deg if heel else np.nan,
+                         amplitude=s.amplitude if s.motion else np.nan, omega=s.omega if s.motion else np.nan,
+                         delta_deg=s.delta_deg if rudder else np.nan, note=note))
+    return pd.DataFrame(rows)
+
+
+def _add_noise(ts: pd.DataFrame, ship, rng: np.random.Generator, kin_cols: list[str]) -> pd.DataFrame:
+    """Add zero-mean Gaussian measurement noise (see module constants and README)."""
+    out = ts.copy()
+    n = len(ts)
+    for j, dof in enumerate(ship.dofs):
+        ref = 0.5 * ship.rho * ship.U0**2 * ship.L ** (2 + int(ship.rotational[j]))
+        sigma = FORCE_NOISE_REL * ts[dof].std() + FORCE_NOISE_ABS * ref
+        out[dof] = ts[dof] + sigma * rng.standard_normal(n)
+    groups = ts.groupby("run", sort=False)
+    for col in kin_cols:
+        sigma = KIN_NOISE_REL * groups[col].transform(lambda x: np.abs(x).max()).to_numpy()
+        out[col] = ts[col] + sigma * rng.standard_normal(n)
+    if "thrust" in ts:
+        sigma = THRUST_NOISE_REL * groups["thrust"].transform("mean").to_numpy()
+        out["thrust"] = ts["thrust"] + sigma * rng.standard_normal(n)
+    return out
+
+
+def generate_campaign(name: str, seed: int = 1) -> tuple[dict, pd.DataFrame, pd.DataFrame, pd.DataFrame]:
+    """Build one campaign.
+
+    Parameters
+    ----------
+    name : ``"container_son_nomoto"`` or ``"mariner"``.
+    seed : seed of the noise generator.
+
+    Returns
+    -------
+    vessel : dict for ``vessel.json``.
+    runs : runs table.
+    timeseries : measured (noisy) long-format time series.
+    truth : the same time series without noise, with the analytic ``udot, vdot, (pdot,) rdot``.
+    """
+    if name == ContainerShip.name:
+        ship, specs, idx = ContainerShip(), container_test_matrix(), 0
+    elif name == Mariner.name:
+        ship, specs, idx = Mariner(), mariner_test_matrix(), 1
+    else:
+        raise ValueError(f"unknown campaign {name!r}")
+    rng = np.random.default_rng([seed, idx])
+    four_dof = isinstance(ship, ContainerShip)
+
+    frames, notes = [], []
+    for i, spec in enumerate(specs, start=1):
+        k = kinematics(spec)
+        df = pd.DataFrame({"run": f"R{i:03d}", "t": k["t"]})
+        if four_dof:
+            n_rps = round(float(spec.n_factor * ship.self_propulsion_rps(spec.U)), 3)   # set to 0.001 rps
+            nu = np.column_stack([k["u"], k["v"], k["p"], k["r"]])
+            nudot = np.column_stack([k["udot"], k["vdot"], k["pdot"], k["rdot"]])
+            tau, thrust = ship.hull_forces(nu, nudot, k["phi"], k["delta"], n_rps)
+            for col in ("u", "v", "p", "r", "phi", "delta"):
+                df[col] = k[col]
+            df["n"] = n_rps
+            df["thrust"] = thrust
+            note = (spec.note + " " if spec.note else "") + f"n={n_rps:.3f} rps"
+            if spec.n_factor == 1.0:
+                note += " (self-propulsion point at U)"
+        else:
+            nu = np.column_stack([k["u"], k["v"], k["r"]])
+            nudot = np.column_stack([k["udot"], k["vdot"], k["rdot"]])
+            tau = ship.hull_forces(nu, nudot, k["delta"])
+            for col in ("u", "v", "r", "delta"):
+                df[col] = k[col]
+            note = spec.note
+        for j, dof in enumerate(ship.dofs):
+            df[dof] = tau[:, j]
+        for col in ("udot", "vdot", "pdot", "rdot") if four_dof else ("udot", "vdot", "rdot"):
+            df[col] = k[col]
+        frames.append(df)
+        notes.append(note)
+
+    truth = pd.concat(frames, ignore_index=True)
+    kin_cols = ["v", "p", "r", "phi"] if four_dof else ["v", "r"]
+    measured = _add_noise(truth.drop(columns=[c for c in truth if c.endswith("dot")]), ship, rng, kin_cols)
+    return ship.vessel(), _runs_table(specs, notes), measured, truth
+
+
+def write_campaign(out: Path, name: str, vessel: dict, runs: pd.DataFrame, ts: pd.DataFrame) -> None:
+    """Write ``vessel.json``, ``runs.csv`` and ``timeseries.csv`` into ``out/name``."""
+    folder = Path(out) / name
+    folder.mkdir(parents=True, exist_ok=True)
+    (folder / "vessel.json").write_text(json.dumps(vessel, indent=2) + "\n")
+    runs.to_csv(folder / "runs.csv", index=False, float_format=FLOAT_FORMAT, lineterminator="\n")
+    ts.to_csv(folder / "timeseries.csv", index=False, float_format=FLOAT_FORMAT, lineterminator="\n")
+
+
+# ------------------------------------------------------------------------------------------------
+# Self-check
+# ------------------------------------------------------------------------------------------------
+class SelfCheckError(AssertionError):
+    """The generator's force model disagrees with the published equations of motion."""
+
+
+def _skew(a: np.ndarray) -> np.ndarray:
+    """Skew-symmetric matrix S(a) with S(a) b = a x b, for a 3-vector a."""
+    return np.array([[0.0, -a[2], a[1]], [a[2], 0.0, -a[0]], [-a[1], a[0], 0.0]])
+
+
+def _rigid_body_mass_6dof(mass: float, r_g: np.ndarray, I_g: np.ndarray) -> np.ndarray:
+    """6-DOF rigid-body mass matrix about the body origin (Fossen 2021, eq. 3.44):
+    ``[[m I, -m S(r_g)], [m S(r_g), I_g - m S(r_g)^2]]`` with ``I_g`` about the CG (kg m^2)."""
+    S = _skew(r_g)
+    return np.block([[mass * np.eye(3), -mass * S], [mass * S, I_g - mass * S @ S]])
+
+
+def _coriolis_kirchhoff(M: np.ndarray, nu6: np.ndarray) -> np.ndarray:
+    """C(nu) nu (N, 6) from a 6x6 mass matrix by Kirchhoff's equations (Fossen's ``m2c``):
+    with ``a1 = M11 nu1 + M12 nu2`` and ``a2 = M21 nu1 + M22 nu2``, ``C nu = [nu2 x a1, nu1 x a1 + nu2 x a2]``."""
+    M = 0.5 * (M + M.T)
+    nu1, nu2 = nu6[:, :3], nu6[:, 3:]
+    a1 = nu1 @ M[:3, :3].T + nu2 @ M[:3, 3:].T
+    a2 = nu1 @ M[3:, :3].T + nu2 @ M[3:, 3:].T
+    return np.hstack([np.cross(nu2, a1), np.cross(nu1, a1) + np.cross(nu2, a2)])
+
+
+def _check_identity(label: str, lhs: np.ndarray, rhs: np.ndarray, scale: np.ndarray, tol: float = 1e-10) -> float:
+    err = np.max(np.abs(lhs - rhs) / scale)
+    if not np.isfinite(err) or err > tol:
+        raise SelfCheckError(f"{label}: relative error {err:.3e} > {tol:g}")
+    return float(err)
+
+
+def self_check(n_states: int = 200, seed: int = 12345, verbose: bool = True) -> dict[str, float]:
+    """Verify the inverse-dynamics identity for random states; raise :class:`SelfCheckError` if not.
+
+    For each ship: draw random states, compute nu_dot with MSS's closed-form solution of
+    ``M_total nu_dot = F``, then tau_H = F - M_A nu_dot + C_RB nu with the generator's own matrices,
+    and check ``M_RB nu_dot + C_RB nu == tau_H`` (relative to the size of the largest term), and that
+    ``M_A + M_RB`` reproduces MSS's closed-form solution.  That identity cannot see an error in C_RB
+    (it cancels), so C_RB nu is checked separately against Kirchhoff's equations applied to the 6-DOF
+    rigid-body mass matrix (Fossen's ``m2c``).  Also checks the container self-propulsion point (X = 0) and, for one run of each harmonic kind,
+    that the analytic accelerations are the time derivatives of the written kinematics.
+    """
+    rng = np.random.default_rng(seed)
+    res: dict[str, float] = {}
+
+    c = ContainerShip()
+    U = rng.uniform(4.0, 9.0, n_states)
+    beta = np.deg2rad(rng.uniform(-12, 12, n_states))
+    u, v = U * np.cos(beta), -U * np.sin(beta)
+    r = rng.uniform(-0.6, 0.6, n_states) * U / c.L
+    p = rng.uniform(-0.03, 0.03, n_states)
+    phi = np.deg2rad(rng.uniform(-10, 10, n_states))
+    delta = np.deg2rad(rng.uniform(-10, 10, n_states))
+    n = c.self_propulsion_rps(U) * rng.uniform(0.8, 1.2, n_states)
+    nu = np.column_stack([u, v, p, r])
+    nudot = c.mss_accelerations(u, v, p, r, phi, delta, n)
+    tau, _ = c.hull_forces(nu, nudot, phi, delta, n)
+    F, _ = c.published_forces(u, v, p, r, phi, delta, n)
+    lhs = nudot @ c.M_RB.T + c.coriolis_rb(nu)
+    scale = np.abs(F) + np.abs(nudot @ c.M_A.T) + np.abs(c.coriolis_rb(nu)) + np.abs(nudot @ c.M_RB.T)
+    res["container identity"] = _check_identity("container M_RB nudot + C_RB nu == tau_H", lhs, tau, scale)
+    res["container M_total"] = _check_identity(
+        "container M_A + M_RB reproduces MSS detM solution", nudot @ (c.M_A + c.M_RB).T, F, scale)
+    idx = [0, 1, 3, 5]                                     # u, v, p, r within 6 DOF (w = q = 0)
+    M6 = _rigid_body_mass_6dof(c.mass, np.zeros(3), np.diag([c.Ix, c.Iz, c.Iz]) * c.half_rho_L3 * c.L**2)
+    nu6 = np.zeros((n_states, 6))
+    nu6[:, idx] = nu
+    res["container M_RB vs 6-DOF rigid body"] = _check_identity(
+        "container M_RB from the 6-DOF rigid-body matrix", c.M_RB, M6[np.ix_(idx, idx)], np.abs(M6).max())
+    res["container C_RB vs Kirchhoff"] = _check_identity(
+        "container C_RB nu from Kirchhoff's equations", c.coriolis_rb(nu), _coriolis_kirchhoff(M6, nu6)[:, idx],
+        np.abs(_coriolis_kirchhoff(M6, nu6)).max())
+    Us = np.array([4.0, 5.0, 7.0, 8.5])
+    n_sp = c.self_propulsion_rps(Us)
+    F0, T0 = c.published_forces(Us, 0 * Us, 0 * Us, 0 * Us, 0 * Us, 0 * Us, n_sp)
+    res["container self-propulsion"] = _check_identity(
+        "container X = 0 at self-propulsion", F0[:, 0], 0 * Us, (1 - c.t_ded) * T0)
+
+    mr = Mariner()
+    U = rng.uniform(5.5, 9.0, n_states)
+    beta = np.deg2rad(rng.uniform(-12, 12, n_states))
+    u, v = U * np.cos(beta), -U * np.sin(beta)
+    r = rng.uniform(-0.6, 0.6, n_states) * U / mr.L
+    delta = np.deg2rad(rng.uniform(-20, 20, n_states))
+    nu = np.column_stack([u, v, r])
+    nudot = mr.mss_accelerations(u, v, r, delta)
+    tau = mr.hull_forces(nu, nudot, delta)
+    F = mr.published_forces(u, v, r, delta)
+    lhs = nudot @ mr.M_RB.T + mr.coriolis_rb(nu)
+    scale = np.abs(F) + np.abs(nudot @ mr.M_A.T) + np.abs(mr.coriolis_rb(nu)) + np.abs(nudot @ mr.M_RB.T)
+    res["mariner identity"] = _check_identity("mariner M_RB nudot + C_RB nu == tau_H", lhs, tau, scale)
+    res["mariner M_total"] = _check_identity(
+        "mariner M_A + M_RB reproduces MSS detM22 solution", nudot @ (mr.M_A + mr.M_RB).T, F, scale)
+
+    idx = [0, 1, 5]                                        # u, v, r within 6 DOF
+    part = mr.vessel()
+    M6 = _rigid_body_mass_6dof(part["mass"], np.array([part["xG"], 0.0, 0.0]),
+                               np.diag([part["Ix"], part["Iz"], part["Iz"]]))
+    nu6 = np.zeros((n_states, 6))
+    nu6[:, idx] = nu
+    # vessel.json values are rounded (0.1 kg, 1e-5 m): compare the matrix to 1e-7 only
+    res["mariner M_RB vs vessel.json (6-DOF)"] = _check_identity(
+        "mariner M_RB from vessel.json particulars", mr.M_RB, M6[np.ix_(idx, idx)], np.abs(M6).max(), tol=1e-7)
+    M6 = _rigid_body_mass_6dof(mr.mass, np.array([mr.xG_m, 0.0, 0.0]),
+                               np.diag([mr.Iz_origin, mr.Iz_origin, mr.Iz_origin]) - mr.mass * mr.xG_m**2)
+    C6 = _coriolis_kirchhoff(M6, nu6)
+    res["mariner C_RB vs Kirchhoff"] = _check_identity(
+        "mariner C_RB nu from Kirchhoff's equations", mr.coriolis_rb(nu), C6[:, idx], np.abs(C6).max())
+
+    worst = 0.0
+    for spec in (sway("pure_sway", 7.0, c.L, 0.2, 3.0), yaw("yaw_drift", 5.0, c.L, 0.6, 3.0, beta_deg=8),
+                 roll(7.0, c.L, 10, 25)):
+        k = kinematics(spec)
+        for x in ("v", "p", "r"):
+            fd = np.gradient(k[x], k["t"])[1:-1]
+            amp = np.abs(k[x + "dot"]).max() + 1e-9
+            worst = max(worst, np.max(np.abs(fd - k[x + "dot"][1:-1])) / amp)
+    if worst > 1e-3:
+        raise SelfCheckError(f"kinematics: analytic acceleration differs from d/dt by {worst:.2e}")
+    res["kinematics d/dt (central differences)"] = worst
+    if verbose:
+        for key, val in res.items():
+            print(f"  self-check {key:42s} max rel. error {val:.2e}  OK")
+    return res
+
+
+# ------------------------------------------------------------------------------------------------
+# Command line
+# ------------------------------------------------------------------------------------------------
+def main(argv: list[str] | None = None) -> int:
+    """Run the self-check, generate both campaigns and write them under ``--out``."""
+    parser = argparse.ArgumentParser(
+        description="Generate the synthetic PMM campaigns container_son_nomoto and mariner.",
+        epilog="example: python datasets/generate.py --out datasets --seed 1")
+    parser.add_argument("--out", type=Path, default=Path(__file__).resolve().parent,
+                        help="output folder (default: the folder holding this script)")
+    parser.add_argument("--seed", type=int, default=1, help="seed of the measurement noise (default 1)")
+    args = parser.parse_args(argv)
+
+    print("running self-check ...")
+    try:
+        self_check()
+    except SelfCheckError as exc:
+        print(f"SELF-CHECK FAILED: {exc}", file=sys.stderr)
+        return 1
+    for name in (ContainerShip.name, Mariner.name):
+        vessel, runs, ts, _ = generate_campaign(name, seed=args.seed)
+        write_campaign(args.out, name, vessel, runs, ts)
+        size = (args.out / name / "timeseries.csv").stat().st_size
+        print(f"{name}: {len(runs)} runs, {len(ts)} samples, timeseries.csv {size / 1e6:.2f} MB "
+              f"-> {args.out / name}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,45 @@
+"""shipid: PMM campaigns in, validated manoeuvring models out, and the pipelines that use them.
+
+Layers (a module imports only from layers above it in this list):
+
+    errors, atomic, units          no shipid imports
+    data                           campaigns: reading, validation, prime system
+    models                         term libraries (lagrangian, abkowitz); no fitted values
+    identify                       estimators, fit results, diagnostics, cross-validation
+    vessel                         the exported vessel file: load/save, force evaluation
+    environment, thrusters         shared by the pipelines
+    capability, dp, mooring        the pipelines
+    report                         figures and HTML (the only place that plots)
+    cli                            the command line (thin)
+"""
+from __future__ import annotations
+
+__version__ = "0.1.0"
+
+from shipid.errors import (  # noqa: E402
+    CampaignError,
+    FitError,
+    InputError,
+    ModelSpecError,
+    ShipIdError,
+    VesselFileError,
+)
+
+
+def load_vessel(path):
+    """Load and validate a vessel file (see :func:`shipid.vessel.load_vessel`)."""
+    from shipid.vessel import load_vessel as _load
+
+    return _load(path)
+
+
+__all__ = [
+    "__version__",
+    "load_vessel",
+    "ShipIdError",
+    "InputError",
+    "CampaignError",
+    "VesselFileError",
+    "ModelSpecError",
+    "FitError",
+]

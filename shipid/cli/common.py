@@ -1,0 +1,77 @@
+"""Small helpers shared by the commands."""
+from __future__ import annotations
+
+import argparse
+import sys
+
+from shipid.errors import InputError
+
+RAW = argparse.RawDescriptionHelpFormatter
+
+
+def progress(total: int, desc: str):
+    """A tqdm bar on stderr, silent when stderr is not a terminal."""
+    from tqdm import tqdm
+
+    return tqdm(total=total, desc=desc, disable=not sys.stderr.isatty(), leave=False)
+
+
+def parse_assignments(items, what: str) -> dict:
+    """NAME=VALUE pairs (``--fix Xudot=-1.2e6``) into a dict of floats."""
+    out = {}
+    for item in items or []:
+        name, sep, value = item.partition("=")
+        try:
+            if not sep:
+                raise ValueError
+            out[name.strip()] = float(value)
+        except ValueError:
+            raise InputError(f"cannot read {item!r}", column=what, expected="NAME=NUMBER") from None
+    return out
+
+
+def parse_links(items) -> dict:
+    """``A=B`` or ``A=0.5*B`` into name -> (target, factor)."""
+    out = {}
+    for item in items or []:
+        name, sep, rhs = item.partition("=")
+        factor, star, target = rhs.partition("*")
+        if not star:
+            factor, target = "1", rhs
+        try:
+            if not sep or not target.strip():
+                raise ValueError
+            out[name.strip()] = (target.strip(), float(factor))
+        except ValueError:
+            raise InputError(f"cannot read link {item!r}", column="--link", expected="NAME=TARGET or NAME=FACTOR*TARGET") from None
+    return out
+
+
+def add_model_options(parser):
+    parser.add_argument("--estimator", choices=["ols", "ridge", "constrained", "nonlinear"], default="ols",
+                        help="ols (default); ridge (penalty by cross-validation over runs); constrained (physical signs, "
+                             "cvxpy); nonlinear (also fits the decay constant of the low-speed drag)")
+    parser.add_argument("--fix", action="append", metavar="NAME=VALUE", help="hold a coefficient at a value (SI, or prime for abkowitz)")
+    parser.add_argument("--link", action="append", metavar="NAME=[F*]TARGET", help="link a coefficient to another")
+    parser.add_argument("--no-heel", action="store_true", help="lagrangian: leave out the heeled-hull terms (paper terms only)")
+    parser.add_argument("--low-speed", choices=["set", "fit"], default="set",
+                        help="lagrangian: set the low-speed drag from the particulars (default) or fit it")
+    parser.add_argument("--asymmetry", action="store_true", help="abkowitz: add propeller-asymmetry terms Y0, Y0u, ...")
+
+
+def model_options(kind: str, args) -> dict:
+    if kind == "lagrangian":
+        return {"heel": not args.no_heel, "low_speed": args.low_speed}
+    return {"asymmetry": args.asymmetry}
+
+
+def estimator_factory(args, kind: str):
+    from shipid.identify import ConstrainedLS, NonlinearLS, OLS, Ridge
+
+    name = args.estimator
+    if name == "nonlinear":
+        if kind != "lagrangian":
+            raise InputError("the nonlinear estimator fits the low-speed decay constant of the lagrangian model",
+                             column="--estimator", expected="ols, ridge or constrained for abkowitz")
+        return lambda: NonlinearLS()
+    return {"ols": OLS, "ridge": Ridge, "constrained": ConstrainedLS}[name]

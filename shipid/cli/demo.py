@@ -1,0 +1,68 @@
+"""``shipid demo``: the whole loop on the bundled campaigns."""
+from __future__ import annotations
+
+from pathlib import Path
+
+from shipid.cli.common import RAW
+
+HELP = """Run the whole loop on the bundled sample campaigns: fit both models to each campaign, export
+the vessel files to models/, compare the models on held-out runs (report.html), and run the
+bundled pipelines when they are installed.
+
+example:
+  shipid demo --datasets datasets --models-dir models -o out/demo
+"""
+
+CAMPAIGNS = ("container_son_nomoto", "mariner")
+
+
+def register(sub):
+    p = sub.add_parser("demo", help="the whole loop on the bundled data", description=HELP, formatter_class=RAW)
+    p.add_argument("--datasets", default="datasets", help="folder of the bundled campaigns")
+    p.add_argument("--models-dir", default="models", help="where to write the vessel files")
+    p.add_argument("--pipelines", default="pipelines", help="folder of the pipeline definitions")
+    p.add_argument("-o", "--output", default="out/demo", help="output folder")
+    p.set_defaults(func=run)
+
+
+def run(args) -> int:
+    from shipid.data import read_campaign
+    from shipid.identify import fit_model
+    from shipid.identify.harmonic import harmonic_derivatives, summarise_harmonic
+    from shipid.identify.validate import compare_models
+    from shipid.models import model_for_campaign
+    from shipid.report.compare import write_comparison_report
+
+    datasets, models_dir, out = Path(args.datasets), Path(args.models_dir), Path(args.output)
+    reports = []
+    for name in CAMPAIGNS:
+        folder = datasets / name
+        if not folder.is_dir():
+            continue
+        campaign = read_campaign(folder)
+        print(campaign.describe())
+        models = {kind: model_for_campaign(kind, campaign) for kind in ("lagrangian", "abkowitz")}
+        for kind, model in models.items():
+            result = fit_model(campaign, model)
+            target = models_dir / f"{name}_{kind}.vessel.json"
+            result.to_vessel().save(target)
+            r2 = ", ".join(f"{d} {m['r2']:.4f}" for d, m in result.metrics.items())
+            print(f"  fitted {kind:10s}: R² {r2}  -> {target}")
+        comparison = compare_models(campaign, models, folds=5)
+        harmonic = harmonic_derivatives(campaign)
+        path = write_comparison_report(comparison, out / name, harmonic, summarise_harmonic(harmonic))
+        for kind in models:
+            r2 = ", ".join(f"{d} {m['r2']:.4f}" for d, m in comparison.heldout_metrics[kind].items())
+            print(f"  held-out ({comparison.scheme}) {kind:10s}: R² {r2}")
+        reports.append(path)
+    pipelines = sorted(Path(args.pipelines).glob("*.toml")) if Path(args.pipelines).is_dir() else []
+    if pipelines:
+        from shipid.cli.run import run as run_pipeline
+
+        for pipeline in pipelines:
+            ns = type("Args", (), {"pipeline": str(pipeline), "output": str(out / pipeline.stem)})
+            run_pipeline(ns)
+    print()
+    for path in reports:
+        print(f"report: {path.resolve()}")
+    return 0

@@ -1,0 +1,64 @@
+"""Entry point and error handling of the command line."""
+from __future__ import annotations
+
+import argparse
+import sys
+
+from shipid.errors import FitError, InputError, ModelSpecError
+
+EXIT_USAGE = 2
+
+_COMMANDS = ("shipid.cli.fit", "shipid.cli.predict", "shipid.cli.compare", "shipid.cli.run", "shipid.cli.demo")
+_OPTIONAL_COMMANDS = ("shipid.capability.cli",)
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message):  # argparse's own usage errors: status 2 as well
+        self.print_usage(sys.stderr)
+        self.exit(EXIT_USAGE, f"{self.prog}: error: {message}\n")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    import importlib
+
+    from shipid import __version__
+
+    parser = _Parser(
+        prog="shipid",
+        description="Identify manoeuvring models from PMM campaigns and put them to work.",
+        epilog="examples:\n  shipid fit datasets/container_son_nomoto --model lagrangian -o models/container.vessel.json\n"
+               "  shipid compare datasets/container_son_nomoto --models lagrangian abkowitz -o out/compare\n"
+               "  shipid demo",
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    parser.add_argument("--version", action="version", version=f"shipid {__version__}")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
+    for module_name in _COMMANDS:
+        importlib.import_module(module_name).register(sub)
+    for module_name in _OPTIONAL_COMMANDS:
+        try:
+            module = importlib.import_module(module_name)
+        except ImportError:
+            continue
+        module.register(sub)
+    return parser
+
+
+def main(argv=None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    if not getattr(args, "func", None):
+        parser.print_help()
+        return EXIT_USAGE
+    try:
+        return int(args.func(args) or 0)
+    except (InputError, ModelSpecError, FitError) as exc:
+        print(f"shipid {args.command}: error: {exc}", file=sys.stderr)
+        return EXIT_USAGE
+    except KeyboardInterrupt:
+        print("interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

@@ -1,0 +1,51 @@
+"""``shipid run``: run a pipeline definition (TOML)."""
+from __future__ import annotations
+
+from shipid.cli.common import RAW
+
+HELP = """Run a pipeline definition.
+
+A pipeline file names a vessel file and one study section ([capability], ...); paths are relative
+to the pipeline file.
+
+example:
+  shipid run pipelines/capability_container.toml -o out/capability
+"""
+
+
+def register(sub):
+    p = sub.add_parser("run", help="run a pipeline definition (pipelines/*.toml)", description=HELP, formatter_class=RAW)
+    p.add_argument("pipeline", help="pipeline TOML file")
+    p.add_argument("-o", "--output", help="output folder (default: out/<pipeline name>)")
+    p.set_defaults(func=run)
+
+
+def run(args) -> int:
+    import tomllib
+    from pathlib import Path
+
+    from shipid.errors import PipelineError
+
+    path = Path(args.pipeline)
+    if not path.is_file():
+        raise PipelineError("no such file", file=path, expected="a pipeline TOML file")
+    try:
+        config = tomllib.loads(path.read_text(encoding="utf-8"))
+    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
+        raise PipelineError(f"not valid TOML: {exc}", file=path, expected="a TOML pipeline definition") from None
+    out = Path(args.output) if args.output else Path("out") / path.stem
+    runners = {}
+    try:
+        from shipid.capability.pipeline import run_pipeline as run_capability
+
+        runners["capability"] = run_capability
+    except ImportError:
+        pass
+    studies = [key for key in config if key in runners]
+    if not studies:
+        raise PipelineError("no study section the installed pipelines know", file=path,
+                            expected="one of: " + ", ".join(f"[{k}]" for k in runners) if runners else "a study section")
+    for key in studies:
+        summary = runners[key](config, path.parent, out)
+        print(f"{key}: wrote {out}" + (f" ({summary.get('notation')})" if isinstance(summary, dict) and summary.get("notation") else ""))
+    return 0

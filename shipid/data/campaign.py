@@ -1,0 +1,146 @@
+"""The in-memory campaign: particulars, the run table and the samples, in SI units."""
+from __future__ import annotations
+
+import dataclasses
+import hashlib
+from dataclasses import dataclass, field
+
+import numpy as np
+import pandas as pd
+
+__all__ = ["Particulars", "Campaign", "TEST_TYPES", "STATE_COLUMNS", "FORCE_COLUMNS", "ACCEL_COLUMNS"]
+
+TEST_TYPES = (
+    "resistance", "static_drift", "static_heel", "pure_sway", "pure_yaw", "yaw_drift",
+    "pure_roll", "static_rudder", "rotating_arm", "other",
+)
+STATE_COLUMNS = ("u", "v", "p", "r", "phi")
+ACCEL_COLUMNS = ("udot", "vdot", "pdot", "rdot")
+FORCE_COLUMNS = ("X", "Y", "K", "N")
+CONTROL_COLUMNS = ("delta", "n", "thrust", "X_R", "Y_R")
+
+
+@dataclass(frozen=True)
+class Particulars:
+    """Main particulars of a vessel (SI units; body frame x forward, y starboard, z down).
+
+    L : length between perpendiculars (m); B, T : beam and draught (m); displacement : volume (m^3);
+    rho : water density (kg/m^3); g : gravity (m/s^2); mass : (kg); Ix, Iz : roll and yaw inertia
+    about the CG (kg m^2); xG, zG : CG position (m); GM : transverse metacentric height (m);
+    U0 : nominal speed (m/s); scale : model scale (optional); hull : optional extra hull data.
+    """
+
+    name: str
+    L: float
+    B: float
+    T: float
+    displacement: float
+    rho: float
+    g: float
+    mass: float
+    Ix: float
+    Iz: float
+    xG: float
+    zG: float
+    GM: float
+    U0: float
+    scale: float | None = None
+    source: str = ""
+    hull: dict = field(default_factory=dict)
+
+    NUMERIC = ("L", "B", "T", "displacement", "rho", "g", "mass", "Ix", "Iz", "xG", "zG", "GM", "U0")
+    POSITIVE = ("L", "B", "T", "displacement", "rho", "g", "mass", "Ix", "Iz", "U0")
+
+    @property
+    def restoring_coefficient(self) -> float:
+        """ρ g ∇ GM (N m per unit sin φ): the small-angle hydrostatic roll stiffness."""
+        return self.rho * self.g * self.displacement * self.GM
+
+    def to_dict(self) -> dict:
+        out = {f.name: getattr(self, f.name) for f in dataclasses.fields(self)}
+        out["hull"] = dict(self.hull)
+        return out
+
+
+@dataclass
+class Campaign:
+    """A validated PMM campaign.
+
+    Attributes
+    ----------
+    particulars : Particulars
+    runs : DataFrame indexed by run id, with ``test_type``, ``U`` (m/s) and the optional descriptors.
+    samples : long DataFrame (``run``, ``t`` and SI columns); accelerations are always present,
+        measured or derived (see ``acceleration_source``).
+    acceleration_source : run id -> how accelerations were obtained ("measured", "harmonic", "savgol").
+    source : where it was read from; content_hash : SHA-256 of the files' bytes.
+    """
+
+    particulars: Particulars
+    runs: pd.DataFrame
+    samples: pd.DataFrame
+    acceleration_source: dict = field(default_factory=dict)
+    source: str = ""
+    content_hash: str = ""
+    forces_included_inertia: bool = False
+
+    @property
+    def has_roll(self) -> bool:
+        return "K" in self.samples.columns
+
+    @property
+    def dofs(self) -> tuple[str, ...]:
+        return ("X", "Y", "K", "N") if self.has_roll else ("X", "Y", "N")
+
+    @property
+    def run_ids(self) -> list[str]:
+        return list(self.runs.index)
+
+    @property
+    def has_rudder(self) -> bool:
+        return "delta" in self.samples.columns and bool(np.any(self.samples["delta"].to_numpy() != 0))
+
+    @property
+    def has_thrust(self) -> bool:
+        return "thrust" in self.samples.columns
+
+    def select(self, runs=None, test_type=None, exclude=False) -> "Campaign":
+        """A campaign with only (or, with ``exclude``, without) the given runs / test types."""
+        mask = pd.Series(False, index=self.runs.index)
+        if runs is not None:
+            mask |= self.runs.index.isin(list(runs))
+        if test_type is not None:
+            types = [test_type] if isinstance(test_type, str) else list(test_type)
+            mask |= self.runs["test_type"].isin(types)
+        if exclude:
+            mask = ~mask
+        keep = self.runs.index[mask]
+        samples = self.samples[self.samples["run"].isin(keep)].reset_index(drop=True)
+        return dataclasses.replace(
+            self,
+            runs=self.runs.loc[keep],
+            samples=samples,
+            acceleration_source={k: v for k, v in self.acceleration_source.items() if k in set(keep)},
+        )
+
+    def column(self, name: str, default: float = 0.0) -> np.ndarray:
+        if name in self.samples.columns:
+            return self.samples[name].to_numpy(dtype=float)
+        return np.full(len(self.samples), default)
+
+    def describe(self) -> str:
+        counts = self.runs["test_type"].value_counts().sort_index()
+        lines = [
+            f"campaign {self.particulars.name!r}: {len(self.runs)} runs, {len(self.samples)} samples, "
+            f"{len(self.dofs)} DOF ({', '.join(self.dofs)})",
+            "  speeds U (m/s): " + ", ".join(f"{u:g}" for u in sorted(self.runs["U"].round(3).unique())),
+        ]
+        lines += [f"  {name:14s} {n:4d} runs" for name, n in counts.items()]
+        return "\n".join(lines)
+
+
+def hash_bytes(chunks) -> str:
+    digest = hashlib.sha256()
+    for chunk in chunks:
+        digest.update(chunk)
+    return digest.hexdigest()

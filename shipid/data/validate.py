@@ -1,0 +1,174 @@
+"""Validation of raw campaign tables.  Every failure is a CampaignError naming file, run/row and column."""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+import pandas as pd
+
+from shipid.data.campaign import (
+    ACCEL_COLUMNS,
+    CONTROL_COLUMNS,
+    TEST_TYPES,
+    Particulars,
+)
+from shipid.errors import CampaignError
+
+__all__ = ["SourceLabels", "validate_particulars", "validate_runs", "validate_samples"]
+
+REQUIRED_SAMPLE_COLUMNS = ("run", "t", "u", "v", "r", "X", "Y", "N")
+ROLL_COLUMNS = ("p", "phi", "K")
+RUN_DESCRIPTORS = ("beta_deg", "phi_deg", "amplitude", "omega", "delta_deg")
+MIN_SAMPLES_PER_RUN = 8
+_BOOL_FLAGS = ("prime", "forces_include_inertia")
+
+
+@dataclass(frozen=True)
+class SourceLabels:
+    """How to name the three parts of a campaign in messages; ``row_offset`` maps a 0-based index to a file line."""
+
+    vessel: str
+    runs: str
+    samples: str
+    row_offset: int = 2
+
+
+def validate_particulars(meta, labels: SourceLabels):
+    if not isinstance(meta, dict):
+        raise CampaignError("the particulars are not a JSON object", file=labels.vessel, expected="an object of named particulars")
+    values = {}
+    for key in Particulars.NUMERIC:
+        if key not in meta:
+            raise CampaignError("missing particular", file=labels.vessel, column=key, expected="a number (SI units)")
+        value = meta[key]
+        if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(float(value)):
+            raise CampaignError(f"not a finite number: {value!r}", file=labels.vessel, column=key, expected="a finite number (SI units)")
+        if key in Particulars.POSITIVE and value <= 0:
+            raise CampaignError(f"must be positive, got {value!r}", file=labels.vessel, column=key, expected="a positive number")
+        values[key] = float(value)
+    name = meta.get("name", "")
+    if not isinstance(name, str) or not name.strip():
+        raise CampaignError("missing or empty name", file=labels.vessel, column="name", expected="a non-empty string")
+    scale = meta.get("scale")
+    if scale is not None and (isinstance(scale, bool) or not isinstance(scale, (int, float)) or scale <= 0):
+        raise CampaignError(f"bad scale {scale!r}", file=labels.vessel, column="scale", expected="a positive number or absent")
+    hull = meta.get("hull", {}) or {}
+    if not isinstance(hull, dict):
+        raise CampaignError("hull must be an object", file=labels.vessel, column="hull", expected="an object of named hull data")
+    flags = {}
+    for key in _BOOL_FLAGS:
+        value = meta.get(key, False)
+        if isinstance(value, np.bool_):
+            value = bool(value)
+        if not isinstance(value, bool):
+            raise CampaignError(f"not a boolean: {value!r}", file=labels.vessel, column=key, expected="true or false")
+        flags[key] = value
+    source = meta.get("source", "")
+    particulars = Particulars(name=name.strip(), scale=None if scale is None else float(scale),
+                              source=str(source), hull=dict(hull), **values)
+    return particulars, flags
+
+
+def validate_runs(runs: pd.DataFrame, labels: SourceLabels) -> pd.DataFrame:
+    for column in ("run", "test_type", "U"):
+        if column not in runs.columns:
+            raise CampaignError("missing column", file=labels.runs, column=column,
+                                expected="columns run, test_type, U (and optional descriptors)")
+    if len(runs) == 0:
+        raise CampaignError("no runs", file=labels.runs, expected="at least one run")
+    runs = runs.copy()
+    ids = runs["run"]
+    for i, value in enumerate(ids):
+        if not isinstance(value, str) or not value.strip() or value != value:
+            raise CampaignError("empty run id", file=labels.runs, row=i + labels.row_offset, column="run", expected="a non-empty id")
+    runs["run"] = ids.str.strip()
+    dup = runs["run"][runs["run"].duplicated()]
+    if len(dup):
+        i = int(dup.index[0])
+        raise CampaignError(f"duplicate run id {dup.iloc[0]!r}", file=labels.runs, row=i + labels.row_offset, column="run", expected="unique run ids")
+    for i, value in enumerate(runs["test_type"]):
+        if not isinstance(value, str) or value.strip() not in TEST_TYPES:
+            raise CampaignError(f"unknown test type {value!r}", file=labels.runs, row=i + labels.row_offset,
+                                run=runs["run"].iloc[i], column="test_type", expected="one of " + ", ".join(TEST_TYPES))
+    runs["test_type"] = runs["test_type"].str.strip()
+    for column in ("U",) + RUN_DESCRIPTORS:
+        if column not in runs.columns:
+            continue
+        numeric = pd.to_numeric(runs[column], errors="coerce")
+        bad = numeric.isna() & runs[column].notna() | ~np.isfinite(numeric.fillna(0.0))
+        if column == "U":
+            bad |= numeric.isna() | (numeric <= 0)
+        if bad.any():
+            i = int(np.flatnonzero(bad.to_numpy())[0])
+            expected = "a positive speed in m/s" if column == "U" else "a number or blank"
+            raise CampaignError(f"bad value {runs[column].iloc[i]!r}", file=labels.runs, row=i + labels.row_offset,
+                                run=runs["run"].iloc[i], column=column, expected=expected)
+        runs[column] = numeric.astype(float)
+    return runs.set_index("run", drop=True)
+
+
+def validate_samples(samples: pd.DataFrame, runs: pd.DataFrame, labels: SourceLabels) -> pd.DataFrame:
+    missing = [c for c in REQUIRED_SAMPLE_COLUMNS if c not in samples.columns]
+    if missing:
+        raise CampaignError("missing column", file=labels.samples, column=missing[0],
+                            expected="columns " + ", ".join(REQUIRED_SAMPLE_COLUMNS))
+    samples = samples.copy()
+    if "phi" not in samples.columns and "phi_deg" in samples.columns:
+        samples["phi"] = np.deg2rad(pd.to_numeric(samples["phi_deg"], errors="coerce"))
+    if "delta" not in samples.columns and "delta_deg" in samples.columns:
+        samples["delta"] = np.deg2rad(pd.to_numeric(samples["delta_deg"], errors="coerce"))
+    roll_present = [c for c in ROLL_COLUMNS if c in samples.columns]
+    if roll_present and len(roll_present) < len(ROLL_COLUMNS):
+        absent = [c for c in ROLL_COLUMNS if c not in samples.columns][0]
+        raise CampaignError("roll columns incomplete", file=labels.samples, column=absent,
+                            expected="p, phi and K all present (4 DOF) or all absent (3 DOF)")
+    accel_present = [c for c in ACCEL_COLUMNS if c in samples.columns]
+    if roll_present:
+        needed_accel = ACCEL_COLUMNS
+    else:
+        needed_accel = ("udot", "vdot", "rdot")
+    if accel_present and any(c not in samples.columns for c in needed_accel):
+        absent = [c for c in needed_accel if c not in samples.columns][0]
+        raise CampaignError("acceleration columns incomplete", file=labels.samples, column=absent,
+                            expected="all of " + ", ".join(needed_accel) + " or none (then they are derived)")
+    if len(samples) == 0:
+        raise CampaignError("no samples", file=labels.samples, expected="at least one row per run")
+    samples["run"] = samples["run"].astype(str).str.strip()
+    numeric_columns = [c for c in samples.columns if c != "run" and c in _NUMERIC_SAMPLE_COLUMNS]
+    for column in numeric_columns:
+        values = pd.to_numeric(samples[column], errors="coerce").to_numpy(dtype=float)
+        bad = ~np.isfinite(values)
+        if bad.any():
+            i = int(np.flatnonzero(bad)[0])
+            raise CampaignError(f"not a finite number: {samples[column].iloc[i]!r}", file=labels.samples,
+                                row=i + labels.row_offset, run=samples["run"].iloc[i], column=column,
+                                expected="a finite number in SI units")
+        samples[column] = values
+    known = set(runs.index)
+    unknown = ~samples["run"].isin(known)
+    if unknown.any():
+        i = int(np.flatnonzero(unknown.to_numpy())[0])
+        raise CampaignError(f"run {samples['run'].iloc[i]!r} is not in the run table", file=labels.samples,
+                            row=i + labels.row_offset, column="run", expected="a run id listed in " + labels.runs)
+    # keep the file order of samples within a run; runs in the order of the run table
+    order = pd.Categorical(samples["run"], categories=list(runs.index), ordered=True)
+    samples = samples.assign(_order=order, _row=np.arange(len(samples))).sort_values(["_order", "_row"], kind="stable")
+    counts = samples["run"].value_counts()
+    for run_id in runs.index:
+        n = int(counts.get(run_id, 0))
+        if n < MIN_SAMPLES_PER_RUN:
+            raise CampaignError(f"only {n} samples", file=labels.samples, run=run_id,
+                                expected=f"at least {MIN_SAMPLES_PER_RUN} samples per run")
+    t = samples["t"].to_numpy()
+    same_run = samples["run"].to_numpy()[1:] == samples["run"].to_numpy()[:-1]
+    backwards = same_run & (np.diff(t) <= 0)
+    if backwards.any():
+        j = int(np.flatnonzero(backwards)[0]) + 1
+        raise CampaignError(f"time does not increase (t = {t[j]!r} after {t[j - 1]!r})", file=labels.samples,
+                            row=int(samples["_row"].iloc[j]) + labels.row_offset, run=samples["run"].iloc[j], column="t",
+                            expected="strictly increasing time within each run")
+    return samples.drop(columns=["_order", "_row"]).reset_index(drop=True)
+
+
+_NUMERIC_SAMPLE_COLUMNS = set(REQUIRED_SAMPLE_COLUMNS[1:]) | set(ROLL_COLUMNS) | set(ACCEL_COLUMNS) | set(CONTROL_COLUMNS)

@@ -1,0 +1,36 @@
+"""Environmental loads on a vessel: wind, wave drift and current (shared by capability, DP and mooring).
+
+Conventions (DESIGN.md §2): SI units; body frame x forward, y to starboard, z down; a load is the
+array ``[X, Y, N]`` (N, N, N·m) of the environment on the hull, N positive bow to starboard.
+Directions are where the environment comes FROM, relative to the bow, clockwise, in radians:
+0 = head-on, π/2 = from starboard.  Formulas written in DNV-ST-0111's frame (y to port, z up) are
+converted at the boundary by :mod:`shipid.environment.frames`.
+"""
+from shipid.environment.frames import dnv_to_body, fold_direction
+from shipid.environment.hull import HullData, resolve_hull
+from shipid.environment.wind import BuildingBlockWind, CoefficientWind, DnvWind, WIND_MODELS
+from shipid.environment.waves import (
+    DnvWaveDrift,
+    PaperWaveDrift,
+    hs_from_wind,
+    tp_from_hs_pm,
+)
+from shipid.environment.current import DnvCurrent, ModelCurrent, CoefficientCurrent
+
+__all__ = [
+    "dnv_to_body",
+    "fold_direction",
+    "HullData",
+    "resolve_hull",
+    "BuildingBlockWind",
+    "CoefficientWind",
+    "DnvWind",
+    "WIND_MODELS",
+    "DnvWaveDrift",
+    "PaperWaveDrift",
+    "hs_from_wind",
+    "tp_from_hs_pm",
+    "DnvCurrent",
+    "ModelCurrent",
+    "CoefficientCurrent",
+]

@@ -1,0 +1,104 @@
+"""Running sweeps: in-process (default), a local process pool, or a Dask distributed cluster.
+
+``run_tasks(fn, tasks)`` calls ``fn(task)`` for every task and returns the results in task order.
+Results are identical whichever way they run: tasks carry everything they need and ``fn`` is pure.
+With ``cache_dir`` each finished task is written as it finishes (``cache_dir/<key>.json``, atomically),
+and a rerun of an interrupted sweep loads those instead of recomputing them.  Results must be
+JSON-serialisable for the cache.
+
+The scheduler address comes from ``scheduler`` or the ``SHIPID_SCHEDULER`` environment variable, e.g.
+``tcp://10.0.0.5:8786``; ``"processes"`` or ``"processes:N"`` asks for a local pool of N workers.
+Dask is an optional extra (``pip install shipid[dask]``) imported only when a cluster is asked for.
+"""
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+import sys
+from pathlib import Path
+from typing import Callable, Iterable
+
+from shipid.atomic import atomic_write_json
+
+__all__ = ["run_tasks", "task_key"]
+
+
+def task_key(payload) -> str:
+    """A stable short hash of a JSON-able description of a task (what it computes, not how)."""
+    text = json.dumps(payload, sort_keys=True, default=str)
+    return hashlib.sha256(text.encode("utf-8")).hexdigest()[:20]
+
+
+def _progress(total: int, enabled: bool, desc: str):
+    if not enabled or not sys.stderr.isatty():
+        return None
+    try:
+        from tqdm import tqdm
+    except ImportError:  # pragma: no cover - tqdm is a dependency, but never fail a sweep over a bar
+        return None
+    return tqdm(total=total, desc=desc, file=sys.stderr)
+
+
+def run_tasks(fn: Callable, tasks: Iterable, scheduler: str | None = None, progress: bool = True,
+              cache_dir: str | os.PathLike | None = None, keys: list[str] | None = None, desc: str = "cases") -> list:
+    """Run ``fn`` over ``tasks``; see the module docstring.  ``keys`` (one per task) name cache entries."""
+    tasks = list(tasks)
+    results: list = [None] * len(tasks)
+    cache = Path(cache_dir) if cache_dir is not None else None
+    if cache is not None and keys is None:
+        raise ValueError("run_tasks: cache_dir needs one key per task")
+    todo = []
+    for i in range(len(tasks)):
+        if cache is not None:
+            path = cache / f"{keys[i]}.json"
+            if path.exists():
+                try:
+                    results[i] = json.loads(path.read_text(encoding="utf-8"))
+                    continue
+                except (OSError, json.JSONDecodeError):
+                    pass          # a damaged entry is recomputed
+        todo.append(i)
+    bar = _progress(len(tasks), progress, desc)
+    if bar is not None:
+        bar.update(len(tasks) - len(todo))
+
+    def done(i, value):
+        results[i] = value
+        if cache is not None:
+            atomic_write_json(cache / f"{keys[i]}.json", value)
+        if bar is not None:
+            bar.update(1)
+
+    scheduler = scheduler or os.environ.get("SHIPID_SCHEDULER") or None
+    try:
+        if not todo:
+            pass
+        elif scheduler is None or scheduler in ("inline", "in-process"):
+            for i in todo:
+                done(i, fn(tasks[i]))
+        elif scheduler.startswith("processes"):
+            from concurrent.futures import ProcessPoolExecutor, as_completed
+
+            workers = int(scheduler.split(":", 1)[1]) if ":" in scheduler else None
+            with ProcessPoolExecutor(max_workers=workers) as pool:
+                futures = {pool.submit(fn, tasks[i]): i for i in todo}
+                for fut in as_completed(futures):
+                    done(futures[fut], fut.result())
+        else:
+            try:
+                from dask.distributed import Client, as_completed as dask_completed
+            except ImportError as exc:
+                from shipid.errors import InputError
+
+                raise InputError("a Dask scheduler was given but dask.distributed is not installed",
+                                 column="scheduler", expected="pip install 'shipid[dask]', or no --scheduler") from exc
+            with Client(scheduler) as client:
+                futures = client.map(fn, [tasks[i] for i in todo], pure=False)
+                index = {f.key: i for f, i in zip(futures, todo)}
+                for fut in dask_completed(futures):
+                    done(index[fut.key], fut.result())
+    finally:
+        if bar is not None:
+            bar.close()
+    return results

@@ -1,0 +1,172 @@
+"""Fitting a model to a campaign: design, weighting, estimator, result."""
+from __future__ import annotations
+
+import datetime as _dt
+
+import numpy as np
+from scipy import stats
+
+from shipid.identify.diagnostics import diagnose
+from shipid.identify.estimators import OLS, ConstrainedLS
+from shipid.identify.metrics import dof_metrics
+from shipid.identify.problem import LinearProblem, ParameterMap
+from shipid.identify.result import Coefficient, FitResult
+from shipid.models.base import Kinematics
+
+__all__ = ["fit_model", "envelope_of", "build_design"]
+
+
+def build_design(model, campaign):
+    k = Kinematics.from_campaign(campaign)
+    forces = {dof: campaign.column(dof) for dof in model.dofs}
+    return model.design(k, campaign.particulars, forces, runs=campaign.samples["run"].to_numpy())
+
+
+def fit_model(campaign, model, estimator=None, *, fixed=None, links=None, reweight: bool = True, design=None) -> FitResult:
+    """Fit ``model`` to ``campaign`` with ``estimator`` (default :class:`OLS`).
+
+    The DOFs are fitted together (the added-mass coefficients are shared).  Each DOF is weighted by
+    the inverse of its residual variance (feasible generalised least squares: a first OLS pass with
+    each DOF normalised by its mean square, then the estimator with weights 1/σ²_dof), so forces and
+    moments of very different magnitudes count in proportion to how well they can be fitted.
+
+    fixed : name -> value, held at that value (added masses from elsewhere, the low-speed drag ...);
+    links : name -> (target, factor): θ_name = factor · θ_target.
+    """
+    from shipid.identify.nonlinear import NonlinearLS
+
+    if isinstance(estimator, NonlinearLS):
+        return estimator.fit_campaign(campaign, model, fixed=fixed, links=links)
+    estimator = OLS() if estimator is None else estimator
+    part = campaign.particulars
+    design = build_design(model, campaign) if design is None else design
+    kin = Kinematics.from_campaign(campaign)
+    all_fixed = dict(model.default_fixed(part, kin))
+    unexcited = [n for n in _unexcited(design) if n not in all_fixed and n not in (fixed or {})]
+    all_fixed.update({n: 0.0 for n in unexcited})
+    all_fixed.update(fixed or {})
+    pmap = ParameterMap.build(model.names, all_fixed, links)
+    weights = {dof: 1.0 / max(float(np.mean(design.target[dof] ** 2)), 1e-300) for dof in model.dofs}
+    problem = LinearProblem(design, pmap, weights)
+    if reweight:
+        first = OLS(refine=1).fit(problem)
+        residuals = problem.residuals(problem.theta(first.coef_))
+        # floor: an exact fit (noise-free data) must not give infinite weights
+        weights = {dof: 1.0 / max(float(np.mean(r**2)), 1e-20 / weights[dof]) for dof, r in residuals.items()}
+        problem = problem.with_weights(weights)
+    if isinstance(estimator, ConstrainedLS):
+        estimator.fit(problem, terms=model.terms)
+    else:
+        estimator.fit(problem)
+    theta = problem.theta(estimator.coef_)
+    cov = problem.covariance_theta(estimator.cov_)
+    result = _result(campaign, model, design, problem, estimator, theta, cov, weights)
+    if unexcited:
+        result.diagnostics["warnings"].insert(0, "nothing in this campaign excites " + ", ".join(unexcited)
+                                              + ": they are set to 0 (add tests that vary their variables, or fix them from elsewhere).")
+    set_by_model = [n for n in model.default_fixed(part, kin) if n not in (fixed or {})]
+    if set_by_model:
+        result.diagnostics["notes"] = ["set, not fitted: " + ", ".join(
+            f"{n} = {result.coefficients[n].value:.4g} {result.coefficients[n].unit}" for n in set_by_model)
+            + (" (Xudot: Söding's estimate, the campaign has no surge acceleration)" if "Xudot" in set_by_model else "")
+            + (" (low-speed drag: −m/T from the particulars)" if "Xlin" in set_by_model else "")]
+    return result
+
+
+def _unexcited(design) -> list:
+    """Coefficients whose regressor is zero in every DOF for this campaign."""
+    energy = np.zeros(len(design.names))
+    for dof in design.dofs:
+        A, index = design.blocks[dof]
+        energy[index] += np.einsum("ij,ij->j", A, A)
+    return [n for n, e in zip(design.names, energy) if e == 0.0]
+
+
+def _result(campaign, model, design, problem, estimator, theta, cov, weights) -> FitResult:
+    from shipid import __version__
+
+    part = campaign.particulars
+    pmap = problem.pmap
+    units = model.units()
+    diag = diagnose(problem, model.terms)
+    n_obs = problem.n_obs
+    q = problem.q
+    tcrit = float(stats.t.ppf(0.975, max(n_obs - q, 1)))
+    se = np.sqrt(np.clip(np.diag(cov), 0.0, None))
+    coefficients = {}
+    for i, (name, term) in enumerate(zip(model.names, model.terms)):
+        if name in pmap.fixed:
+            coefficients[name] = Coefficient(name, float(theta[i]), units[name], "fixed", group=term.group)
+        elif name in pmap.links:
+            coefficients[name] = Coefficient(name, float(theta[i]), units[name], "linked", stderr=float(se[i]),
+                                             group=term.group, link=tuple(pmap.links[name]))
+        else:
+            coefficients[name] = Coefficient(name, float(theta[i]), units[name], "fitted", stderr=float(se[i]),
+                                             ci95=(float(theta[i] - tcrit * se[i]), float(theta[i] + tcrit * se[i])),
+                                             group=term.group, vif=diag["vif"].get(name))
+    residuals = problem.residuals(theta)
+    metrics = {}
+    sigma = {}
+    loglik = 0.0
+    for dof in model.dofs:
+        scale = design.scale[dof]
+        measured = (design.target[dof] + design.offset[dof]) * scale
+        predicted = measured - residuals[dof] * scale
+        metrics[dof] = dof_metrics(measured, predicted)
+        s2 = float(np.mean(residuals[dof] ** 2))
+        sigma[dof] = float(np.sqrt(s2))
+        loglik += -0.5 * len(measured) * (np.log(2 * np.pi * max(s2, 1e-300)) + 1.0)
+    statistics = {
+        "n_obs": n_obs, "n_samples": design.n_samples, "n_free": q, "n_fixed": len(pmap.fixed), "n_linked": len(pmap.links),
+        "aic": float(2 * q - 2 * loglik), "bic": float(q * np.log(n_obs) - 2 * loglik),
+        "sigma": sigma, "weights": {d: float(w) for d, w in weights.items()},
+    }
+    settings = {
+        "estimator": _jsonable(estimator.settings()),
+        "chosen": _jsonable({k: v for k, v in vars(estimator).items() if k.endswith("_") and k not in ("coef_", "cov_")}),
+        "weighting": "per-DOF 1/sigma^2 (feasible GLS)",
+        "shipid_version": __version__,
+        "date": _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"),
+    }
+    return FitResult(
+        model=model, particulars=part, coefficients=coefficients, covariance=cov, metrics=metrics,
+        statistics=statistics, diagnostics=diag, envelope=envelope_of(campaign, model), settings=settings,
+        campaign={"source": campaign.source, "content_hash": campaign.content_hash, "name": part.name,
+                  "runs": len(campaign.runs), "acceleration_source": _count(campaign.acceleration_source)},
+    )
+
+
+def _count(mapping: dict) -> dict:
+    out = {}
+    for value in mapping.values():
+        out[value] = out.get(value, 0) + 1
+    return out
+
+
+def _jsonable(obj):
+    if isinstance(obj, dict):
+        return {str(k): _jsonable(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [_jsonable(v) for v in obj]
+    if isinstance(obj, (np.floating, np.integer)):
+        return obj.item()
+    if isinstance(obj, np.ndarray):
+        return obj.tolist()
+    if isinstance(obj, (str, int, float, bool)) or obj is None:
+        return obj
+    return str(obj)
+
+
+def envelope_of(campaign, model) -> dict:
+    """Ranges of the fitting data (U in m/s, v' and r' prime, p rad/s, phi and delta rad)."""
+    U = np.sqrt(campaign.column("u") ** 2 + campaign.column("v") ** 2)
+    Us = np.where(U > 0, U, np.nan)
+    L = campaign.particulars.L
+    ranges = {
+        "U": U, "v_prime": campaign.column("v") / Us, "r_prime": campaign.column("r") * L / Us,
+        "p": campaign.column("p"), "phi": campaign.column("phi"), "delta": campaign.column("delta"),
+    }
+    out = {name: [float(np.nanmin(x)), float(np.nanmax(x))] for name, x in ranges.items()}
+    out["valid_at_low_speed"] = bool(model.valid_at_low_speed)
+    out["test_types"] = sorted(campaign.runs["test_type"].unique().tolist())
+    return out

@@ -1,0 +1,179 @@
+"""Comparing models on held-out runs: k-fold over whole runs, or a named hold-out.
+
+A run is never split: PMM samples within a run are strongly correlated, so validation on samples of
+a run that was also fitted would flatter every model.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from shipid.errors import InputError
+from shipid.identify.fit import fit_model
+from shipid.identify.metrics import dof_metrics
+
+__all__ = ["Holdout", "parse_holdout", "ModelComparison", "compare_models", "split_folds"]
+
+
+@dataclass(frozen=True)
+class Holdout:
+    """Which runs to hold out: by test type (``test_type=pure_yaw``) or by id (``runs=R010,R011``)."""
+
+    kind: str
+    values: tuple
+
+    def runs_of(self, campaign) -> list:
+        if self.kind == "test_type":
+            unknown = [v for v in self.values if v not in set(campaign.runs["test_type"])]
+            if unknown:
+                raise InputError(f"no run of test type {unknown[0]!r} in the campaign", column="--holdout",
+                                 expected="one of " + ", ".join(sorted(set(campaign.runs["test_type"]))))
+            return list(campaign.runs.index[campaign.runs["test_type"].isin(self.values)])
+        unknown = [v for v in self.values if v not in set(campaign.runs.index)]
+        if unknown:
+            raise InputError(f"run {unknown[0]!r} is not in the campaign", column="--holdout", expected="run ids of the campaign")
+        return list(self.values)
+
+    def __str__(self):
+        return f"{self.kind}={','.join(self.values)}"
+
+
+def parse_holdout(text: str) -> Holdout:
+    key, sep, value = text.partition("=")
+    key = key.strip()
+    values = tuple(v.strip() for v in value.split(",") if v.strip())
+    if not sep or key not in ("test_type", "runs") or not values:
+        raise InputError(f"cannot read hold-out {text!r}", column="--holdout",
+                         expected="test_type=TYPE[,TYPE...] or runs=ID[,ID...]")
+    return Holdout(key, values)
+
+
+def split_folds(run_ids, folds: int, seed: int = 0, strata=None) -> list:
+    """Held-out run lists of a k-fold split over runs.
+
+    With ``strata`` (run id -> a label such as (test type, speed)) the runs of each stratum are dealt
+    round-robin over the folds, so no fold takes every run of a kind and leaves the model to
+    extrapolate where the campaign does have data (stratified group k-fold).
+    """
+    run_ids = list(run_ids)
+    folds = max(2, min(int(folds), len(run_ids)))
+    rng = np.random.default_rng(seed)
+    if strata is None:
+        order = rng.permutation(len(run_ids))
+        return [[run_ids[i] for i in order[j::folds]] for j in range(folds)]
+    groups = {}
+    for run_id in run_ids:
+        groups.setdefault(strata[run_id], []).append(run_id)
+    assignment = {}
+    position = int(rng.integers(folds))
+    for label in sorted(groups, key=str):
+        members = [groups[label][i] for i in rng.permutation(len(groups[label]))]
+        for run_id in members:
+            assignment[run_id] = position % folds
+            position += 1
+    return [[r for r in run_ids if assignment[r] == j] for j in range(folds)]
+
+
+def run_strata(campaign) -> dict:
+    """(test type, speed) of each run: the strata of the default k-fold split."""
+    return {run_id: (row["test_type"], round(float(row["U"]), 3)) for run_id, row in campaign.runs.iterrows()}
+
+
+@dataclass
+class ModelComparison:
+    """Per model: fits (one per split), held-out predictions, metrics on training and held-out runs."""
+
+    campaign: object
+    models: dict
+    splits: list
+    scheme: str
+    fits: dict = field(default_factory=dict)
+    full_fits: dict = field(default_factory=dict)
+    heldout_predictions: dict = field(default_factory=dict)
+    train_metrics: dict = field(default_factory=dict)
+    heldout_metrics: dict = field(default_factory=dict)
+
+    def summary_rows(self) -> list:
+        rows = []
+        for name in self.models:
+            for dof in self.campaign.dofs:
+                rows.append({
+                    "model": name, "dof": dof,
+                    "r2_train": self.train_metrics[name][dof]["r2"], "r2_heldout": self.heldout_metrics[name][dof]["r2"],
+                    "nrmse_train": self.train_metrics[name][dof]["nrmse"], "nrmse_heldout": self.heldout_metrics[name][dof]["nrmse"],
+                    "rmse_heldout": self.heldout_metrics[name][dof]["rmse"],
+                })
+        return rows
+
+    def to_json(self) -> dict:
+        return {
+            "scheme": self.scheme,
+            "splits": [list(s) for s in self.splits],
+            "models": {
+                name: {
+                    "spec": self.models[name].spec(),
+                    "train": self.train_metrics[name],
+                    "heldout": self.heldout_metrics[name],
+                    "aic": self.full_fits[name].statistics["aic"],
+                    "bic": self.full_fits[name].statistics["bic"],
+                    "condition_number": self.full_fits[name].diagnostics["condition_number"],
+                    "n_free": self.full_fits[name].statistics["n_free"],
+                } for name in self.models
+            },
+        }
+
+
+def compare_models(campaign, models: dict, estimator_factory=None, holdout: Holdout | None = None, folds: int = 5,
+                   seed: int = 0, progress=None, factories: dict | None = None) -> ModelComparison:
+    """Fit each model on the training runs of each split, predict the held-out runs.
+
+    models : name -> ManoeuvringModel; estimator_factory : () -> a fresh estimator (default OLS), or
+    ``factories`` : name -> such a factory, per model.
+    With ``holdout`` there is one split; otherwise ``folds``-fold over runs.  ``full_fits`` are the fits
+    on all runs (for the hold-out: on the training runs), used for coefficient tables.
+    """
+    if holdout is not None:
+        held = holdout.runs_of(campaign)
+        if len(held) == len(campaign.runs):
+            raise InputError("the hold-out takes every run: nothing is left to fit", column="--holdout",
+                             expected="a subset of the runs")
+        splits, scheme = [held], f"hold-out {holdout}"
+    else:
+        splits = split_folds(campaign.run_ids, folds, seed, strata=run_strata(campaign))
+        scheme = f"{folds}-fold over runs (stratified by test type and speed)"
+    comparison = ModelComparison(campaign, models, splits, scheme)
+    run_col = campaign.samples["run"].to_numpy()
+    from shipid.identify.estimators import OLS
+
+    for name, model in models.items():
+        make = (factories or {}).get(name) or estimator_factory or OLS
+        predicted = {dof: np.full(len(run_col), np.nan) for dof in campaign.dofs}
+        train_pairs = {dof: ([], []) for dof in campaign.dofs}
+        fits = []
+        for held in splits:
+            train = campaign.select(runs=held, exclude=True)
+            test = campaign.select(runs=held)
+            result = fit_model(train, model, make())
+            fits.append(result)
+            mask = np.isin(run_col, held)
+            prediction = result.predict(test)
+            train_prediction = result.predict(train)
+            for dof in campaign.dofs:
+                predicted[dof][mask] = prediction[dof]
+                train_pairs[dof][0].append(train.column(dof))
+                train_pairs[dof][1].append(train_prediction[dof])
+            if progress is not None:
+                progress.update(1)
+        comparison.fits[name] = fits
+        comparison.full_fits[name] = fits[0] if holdout is not None else fit_model(campaign, model, make())
+        if progress is not None and holdout is None:
+            progress.update(1)
+        held_mask = ~np.isnan(predicted[campaign.dofs[0]])
+        comparison.heldout_predictions[name] = {dof: predicted[dof] for dof in campaign.dofs}
+        comparison.heldout_metrics[name] = {dof: dof_metrics(campaign.column(dof)[held_mask], predicted[dof][held_mask])
+                                            for dof in campaign.dofs}
+        comparison.train_metrics[name] = {dof: dof_metrics(np.concatenate(train_pairs[dof][0]), np.concatenate(train_pairs[dof][1]))
+                                          for dof in campaign.dofs}
+    comparison.heldout_mask = np.isin(run_col, sorted({r for s in splits for r in s}))
+    return comparison

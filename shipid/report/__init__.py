@@ -1,0 +1,1 @@
+"""Reports and figures.  The only layer of shipid that plots (matplotlib, Agg backend)."""

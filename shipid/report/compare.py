@@ -1,0 +1,133 @@
+"""The comparison report: report.html (figures embedded) plus metrics.json and CSV/PNG/SVG beside it."""
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from shipid.atomic import atomic_directory
+from shipid.report.figures import parity_figure, plt, timeseries_figure
+from shipid.report.html import HtmlReport, save_figure
+
+__all__ = ["write_comparison_report"]
+
+_PREFERRED = ("pure_yaw", "pure_sway", "pure_roll", "yaw_drift", "static_drift")
+
+
+def _example_runs(campaign, heldout_runs, n=3):
+    chosen = []
+    types = campaign.runs.loc[heldout_runs, "test_type"]
+    for kind in _PREFERRED:
+        for run_id in types.index[types == kind]:
+            chosen.append(run_id)
+            break
+        if len(chosen) >= n:
+            break
+    for run_id in heldout_runs:
+        if len(chosen) >= n:
+            break
+        if run_id not in chosen:
+            chosen.append(run_id)
+    return chosen
+
+
+def write_comparison_report(comparison, out_dir, harmonic=None, harmonic_summary=None) -> Path:
+    """Write the report folder atomically; returns the path of report.html."""
+    campaign = comparison.campaign
+    dofs = campaign.dofs
+    out_dir = Path(out_dir)
+    with atomic_directory(out_dir) as tmp:
+        rep = HtmlReport(f"Model comparison — {campaign.particulars.name}")
+        rep.text(campaign.describe().replace("\n", "; "))
+        rep.text(f"Validation scheme: {comparison.scheme}. Runs are never split between fitting and validation.")
+        # --- summary
+        rep.heading("Summary")
+        summary = pd.DataFrame(comparison.summary_rows())
+        rep.table(summary, float_format="{:.4f}")
+        info = pd.DataFrame([{"model": name, "coefficients (free)": fit.statistics["n_free"], "AIC": fit.statistics["aic"],
+                              "BIC": fit.statistics["bic"], "condition number": fit.diagnostics["condition_number"],
+                              "valid at low speed": fit.envelope["valid_at_low_speed"]}
+                             for name, fit in comparison.full_fits.items()])
+        rep.table(info, float_format="{:.5g}")
+        summary.to_csv(tmp / "summary.csv", index=False)
+        # --- time series of held-out runs
+        rep.heading("Held-out runs: measured and predicted forces")
+        run_col = campaign.samples["run"].to_numpy()
+        heldout_runs = [r for r in campaign.run_ids if r in {x for s in comparison.splits for x in s}]
+        for run_id in _example_runs(campaign, heldout_runs):
+            mask = run_col == run_id
+            info_row = campaign.runs.loc[run_id]
+            measured = {d: campaign.column(d)[mask] for d in dofs}
+            predicted = {name: {d: comparison.heldout_predictions[name][d][mask] for d in dofs} for name in comparison.models}
+            title = f"run {run_id}: {info_row['test_type'].replace('_', ' ')} at U = {info_row['U']:.3g} m/s (held out)"
+            fig = timeseries_figure(campaign.samples["t"].to_numpy()[mask], measured, predicted, dofs, title)
+            save_figure(fig, tmp / f"timeseries_{run_id}")
+            rep.figure(fig, title)
+            plt.close(fig)
+        # --- parity
+        rep.heading("Parity on held-out samples")
+        held = comparison.heldout_mask
+        measured = {d: campaign.column(d)[held] for d in dofs}
+        predicted = {name: {d: comparison.heldout_predictions[name][d][held] for d in dofs} for name in comparison.models}
+        fig = parity_figure(measured, predicted, dofs, "held-out samples")
+        save_figure(fig, tmp / "parity")
+        rep.figure(fig, "predicted vs measured, held-out samples")
+        plt.close(fig)
+        frame = pd.DataFrame({"run": run_col[held], "t": campaign.samples["t"].to_numpy()[held]})
+        for d in dofs:
+            frame[f"{d}_measured"] = measured[d]
+            for name in comparison.models:
+                frame[f"{d}_{name}"] = predicted[name][d]
+        frame.to_csv(tmp / "heldout_predictions.csv", index=False, float_format="%.8g")
+        # --- coefficients, equations, diagnostics per model
+        for name, fit in comparison.full_fits.items():
+            rep.heading(f"{name} model", level=2)
+            rep.text(f"Fitted on {'the training runs' if len(comparison.splits) == 1 else 'all runs'}; "
+                     f"estimator {fit.settings['estimator'].get('estimator')}; weighting {fit.settings['weighting']}.")
+            for note in fit.diagnostics.get("notes", []):
+                rep.note(note, kind="ok")
+            for warning in fit.diagnostics["warnings"]:
+                rep.note(warning)
+            table = fit.coefficient_table()
+            table.to_csv(tmp / f"coefficients_{name}.csv", index=False, float_format="%.10g")
+            rep.heading("Coefficients (95 % intervals)", level=3)
+            rep.table(table, float_format="{:.4g}")
+            rep.heading("Fitted equations", level=3)
+            rep.preformatted(fit.equations(precision=4))
+            rep.heading("Validity envelope", level=3)
+            env = fit.envelope
+            rep.table(pd.DataFrame([{"quantity": k, "min": v[0], "max": v[1]} for k, v in env.items() if isinstance(v, list) and len(v) == 2
+                                    and all(isinstance(x, float) for x in v)]), float_format="{:.4g}")
+            rep.text(f"Valid at low speed (U → 0): {'yes' if env['valid_at_low_speed'] else 'no'}. Test types: {', '.join(env['test_types'])}.")
+        # --- classic PMM analysis
+        if harmonic is not None and not harmonic.empty:
+            rep.heading("Classic PMM analysis: first-harmonic linear derivatives (prime)")
+            rep.text("In-phase and quadrature components of each harmonic run (pure sway, pure yaw, forced roll, no drift), "
+                     "beside the linear derivatives of each fitted model at the same speed (central differences about straight running).")
+            rows = []
+            vessels = {name: fit.to_vessel() for name, fit in comparison.full_fits.items()}
+            for _, r in harmonic_summary.iterrows():
+                row = {"test": r["test_type"], "U (m/s)": r["U"], "derivative": r["derivative"], "PMM harmonic": r["mean"],
+                       "spread (std)": r["std"], "runs": r["runs"]}
+                for name, vessel in vessels.items():
+                    row[name] = vessel.linear_derivatives(U=r["U"]).get(r["derivative"], np.nan)
+                rows.append(row)
+            table = pd.DataFrame(rows)
+            rep.table(table, float_format="{:.5g}")
+            table.to_csv(tmp / "harmonic_derivatives.csv", index=False, float_format="%.8g")
+            harmonic.to_csv(tmp / "harmonic_runs.csv", index=False, float_format="%.8g")
+        # --- data notes
+        rep.heading("Data")
+        sources = {}
+        for value in campaign.acceleration_source.values():
+            sources[value] = sources.get(value, 0) + 1
+        rep.text("Accelerations: " + ", ".join(f"{k} ({v} runs)" for k, v in sources.items())
+                 + ". 'harmonic' = analytic derivative of a 3-harmonic fit at the run's ω; 'savgol' = Savitzky-Golay derivative.")
+        rep.text(f"Campaign: {campaign.source} (SHA-256 {campaign.content_hash[:16]}…).")
+        metrics = comparison.to_json()
+        metrics["campaign"] = {"name": campaign.particulars.name, "source": campaign.source, "content_hash": campaign.content_hash}
+        (tmp / "metrics.json").write_text(json.dumps(metrics, indent=1, default=float) + "\n")
+        rep.write(tmp / "report.html")
+    return out_dir / "report.html"

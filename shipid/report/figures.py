@@ -1,0 +1,59 @@
+"""Figures of the identification report (matplotlib, Agg backend)."""
+from __future__ import annotations
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+__all__ = ["timeseries_figure", "parity_figure", "plt"]
+
+_UNITS = {"X": "N", "Y": "N", "K": "N·m", "N": "N·m"}
+_NAMES = {"X": "Surge force X", "Y": "Sway force Y", "K": "Roll moment K", "N": "Yaw moment N"}
+_STYLE = {0: dict(color="tab:red", lw=1.4), 1: dict(color="tab:blue", lw=1.2, ls="--"), 2: dict(color="tab:green", lw=1.2, ls=":")}
+
+
+def timeseries_figure(t, measured: dict, predicted: dict, dofs, title: str):
+    """Measured vs predicted forces of one run, one panel per DOF (the style of Ross et al., Fig. 3).
+
+    measured : dof -> array; predicted : model name -> dof -> array.
+    """
+    order = [d for d in ("X", "Y", "N", "K") if d in dofs]
+    fig, axes = plt.subplots(len(order), 1, figsize=(8, 1.9 * len(order) + 0.6), sharex=True)
+    axes = np.atleast_1d(axes)
+    for ax, dof in zip(axes, order):
+        ax.plot(t, measured[dof], color="0.35", lw=0.8, label="PMM test")
+        for i, (name, pred) in enumerate(predicted.items()):
+            ax.plot(t, pred[dof], label=f"{name} model", **_STYLE[i % 3])
+        ax.set_ylabel(f"{dof} ({_UNITS[dof]})")
+        ax.set_title(_NAMES[dof], fontsize=9, loc="left")
+        ax.grid(alpha=0.3)
+    axes[0].legend(fontsize=8, ncol=3, loc="upper right")
+    axes[-1].set_xlabel("time (s)")
+    fig.suptitle(title, fontsize=10)
+    fig.tight_layout()
+    return fig
+
+
+def parity_figure(measured: dict, predicted: dict, dofs, title: str, max_points: int = 4000):
+    """Predicted vs measured on held-out samples, one panel per DOF, one colour per model."""
+    order = [d for d in ("X", "Y", "K", "N") if d in dofs]
+    fig, axes = plt.subplots(1, len(order), figsize=(3.3 * len(order), 3.4))
+    axes = np.atleast_1d(axes)
+    rng = np.random.default_rng(0)
+    for ax, dof in zip(axes, order):
+        y = measured[dof]
+        pick = rng.choice(len(y), size=min(max_points, len(y)), replace=False) if len(y) > max_points else slice(None)
+        lo, hi = float(np.min(y)), float(np.max(y))
+        for i, (name, pred) in enumerate(predicted.items()):
+            ax.scatter(y[pick], pred[dof][pick], s=3, alpha=0.4, color=_STYLE[i % 3]["color"], label=name)
+        ax.plot([lo, hi], [lo, hi], color="k", lw=0.8)
+        ax.set_xlabel(f"measured {dof} ({_UNITS[dof]})")
+        ax.set_ylabel(f"predicted {dof}")
+        ax.grid(alpha=0.3)
+        ax.ticklabel_format(style="sci", scilimits=(-3, 4))
+    axes[0].legend(fontsize=8, markerscale=3)
+    fig.suptitle(title, fontsize=10)
+    fig.tight_layout()
+    return fig

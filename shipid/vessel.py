@@ -1,0 +1,267 @@
+"""The exported vessel model (``*.vessel.json``, schema ``shipid.vessel/1``) that every pipeline reads.
+
+A vessel file holds the particulars, the model (kind, DOFs, options, term list), the coefficients
+(value, unit, status, standard error), their covariance, the validity envelope and the provenance.
+It is plain JSON — no pickle, no code.  Floats are written with Python's shortest round-trip repr, so
+loading a saved model and evaluating it gives bit-for-bit the forces of the model that was saved.
+"""
+from __future__ import annotations
+
+import dataclasses
+import json
+from pathlib import Path
+
+import numpy as np
+
+from shipid.atomic import atomic_write_text
+from shipid.data.campaign import Particulars
+from shipid.errors import VesselFileError
+from shipid.models import model_from_spec
+from shipid.models.base import Kinematics, SymbolicKinematics
+
+__all__ = ["Vessel", "load_vessel", "SCHEMA", "Particulars"]
+
+SCHEMA = "shipid.vessel/1"
+_KNOWN_SCHEMAS = (SCHEMA, "shipid.vessel/0")
+
+
+@dataclasses.dataclass
+class Vessel:
+    """Particulars + model + coefficients: the object pipelines consume.
+
+    ``forces(nu, phi, nudot, delta, thrust)`` gives the hydrodynamic force of the water on the hull
+    (N, N m) for body velocities ``nu`` = [u, v, p, r] (m/s, rad/s).
+    """
+
+    particulars: Particulars
+    model: object
+    coefficients: dict
+    covariance: np.ndarray
+    envelope: dict
+    provenance: dict
+    fit: dict = dataclasses.field(default_factory=dict)
+
+    @property
+    def name(self) -> str:
+        return self.particulars.name
+
+    @property
+    def model_kind(self) -> str:
+        return self.model.kind
+
+    @property
+    def dofs(self) -> tuple:
+        return tuple(self.model.dofs)
+
+    @property
+    def valid_at_low_speed(self) -> bool:
+        return bool(self.envelope.get("valid_at_low_speed", self.model.valid_at_low_speed))
+
+    @property
+    def values(self) -> np.ndarray:
+        return np.array([self.coefficients[n]["value"] for n in self.model.names], dtype=float)
+
+    # --- construction ----------------------------------------------------------------------------
+    @classmethod
+    def from_fit(cls, result) -> "Vessel":
+        coefficients = {}
+        for c in result.coefficients.values():
+            entry = {"value": float(c.value), "unit": c.unit, "status": c.status, "group": c.group}
+            if c.stderr is not None:
+                entry["stderr"] = float(c.stderr)
+            if c.link is not None:
+                entry["link"] = [c.link[0], float(c.link[1])]
+            coefficients[c.name] = entry
+        provenance = {
+            "campaign": result.campaign,
+            "estimator": result.settings.get("estimator"),
+            "estimator_chosen": result.settings.get("chosen"),
+            "weighting": result.settings.get("weighting"),
+            "nonlinear": result.settings.get("nonlinear"),
+            "shipid_version": result.settings.get("shipid_version"),
+            "date": result.settings.get("date"),
+        }
+        fit = {"metrics": result.metrics, "statistics": {k: v for k, v in result.statistics.items()},
+               "condition_number": result.diagnostics["condition_number"], "warnings": result.diagnostics["warnings"]}
+        return cls(result.particulars, result.model, coefficients, np.asarray(result.covariance, dtype=float),
+                   dict(result.envelope), provenance, _plain(fit))
+
+    # --- evaluation ------------------------------------------------------------------------------
+    def forces(self, nu, phi=0.0, nudot=None, delta=None, thrust=None) -> np.ndarray:
+        """Hydrodynamic forces [X, Y, K, N] (N, N m), shape (..., 4), for ``nu`` of shape (..., 4).
+
+        phi (rad), delta (rad), thrust (N) broadcast against ``nu[..., 0]``; ``nudot`` (..., 4) defaults
+        to zero.  K is zero for a 3-DOF model.
+        """
+        nu = np.asarray(nu, dtype=float)
+        if nu.shape[-1] != 4:
+            raise ValueError(f"nu must have 4 components [u, v, p, r] in its last axis, got shape {nu.shape}")
+        shape = nu.shape[:-1]
+        flat = nu.reshape(-1, 4)
+        n = flat.shape[0]
+        acc = np.zeros((n, 4)) if nudot is None else np.broadcast_to(np.asarray(nudot, dtype=float), shape + (4,)).reshape(-1, 4)
+
+        def col(x):
+            return None if x is None else np.broadcast_to(np.asarray(x, dtype=float), shape).reshape(-1)
+
+        k = Kinematics(u=flat[:, 0], v=flat[:, 1], p=flat[:, 2], r=flat[:, 3], phi=col(phi),
+                       udot=acc[:, 0], vdot=acc[:, 1], pdot=acc[:, 2], rdot=acc[:, 3], delta=col(delta), thrust=col(thrust))
+        f = self.model.forces(self.values, k, self.particulars)
+        out = np.zeros((n, 4))
+        for i, dof in enumerate(("X", "Y", "K", "N")):
+            if dof in f:
+                out[:, i] = f[dof]
+        return out.reshape(shape + (4,))
+
+    def forces_of_campaign(self, campaign) -> dict:
+        return self.model.forces(self.values, Kinematics.from_campaign(campaign), self.particulars)
+
+    def linear_derivatives(self, U: float | None = None, prime: bool = True) -> dict:
+        """Linear derivatives about straight running at speed U (default U0), by central differences
+        of the model: Yv, Yr, Nv, Nr, Yvdot, ... (prime when ``prime``)."""
+        U = self.particulars.U0 if U is None else float(U)
+        L, rho = self.particulars.L, self.particulars.rho
+        base = np.array([U, 0.0, 0.0, 0.0])
+        out = {}
+        idx = {"X": 0, "Y": 1, "K": 2, "N": 3}
+        variables = {"v": (1, False), "r": (3, False), "p": (2, False), "vdot": (1, True), "rdot": (3, True), "pdot": (2, True)}
+        for var, (i, is_acc) in variables.items():
+            if i == 2 and "K" not in self.dofs:
+                continue
+            h = 1e-4 * (U if i == 1 else U / L)
+            if is_acc:
+                h = h * U / L
+            dp, dm = np.zeros(4), np.zeros(4)
+            dp[i], dm[i] = h, -h
+            if is_acc:
+                fp, fm = self.forces(base, nudot=dp), self.forces(base, nudot=dm)
+            else:
+                fp, fm = self.forces(base + dp), self.forces(base + dm)
+            deriv = (fp - fm) / (2 * h)
+            for dof in self.dofs:
+                value = deriv[idx[dof]]
+                if prime:
+                    f_scale = 0.5 * rho * U**2 * L**(2 if dof in "XY" else 3)
+                    x_scale = {1: U, 3: U / L, 2: U / L}[i]
+                    if is_acc:
+                        x_scale = x_scale * U / L
+                    value = value * x_scale / f_scale
+                out[f"{dof}{var}"] = float(value)
+        return out
+
+    def to_casadi(self, name: str = "tau_H"):
+        """A casadi Function ``tau_H(nu[4], nudot[4], phi, delta, thrust) -> tau[4]`` of the model
+        (the same sums as :meth:`forces`), for optimal control and code generation."""
+        import casadi as ca
+
+        nu = ca.SX.sym("nu", 4)
+        nudot = ca.SX.sym("nudot", 4)
+        phi, delta, thrust = ca.SX.sym("phi"), ca.SX.sym("delta"), ca.SX.sym("thrust")
+        k = SymbolicKinematics(ca, u=nu[0], v=nu[1], p=nu[2], r=nu[3], phi=phi, udot=nudot[0], vdot=nudot[1],
+                               pdot=nudot[2], rdot=nudot[3], delta=delta, thrust=thrust)
+        ops = type("CasadiOps", (), {"abs": staticmethod(ca.fabs), "sqrt": staticmethod(ca.sqrt), "exp": staticmethod(ca.exp),
+                                     "sin": staticmethod(ca.sin), "cos": staticmethod(ca.cos)})
+        f = self.model.symbolic_forces(self.values, k, self.particulars, ops)
+        tau = ca.vertcat(*[f.get(d, ca.SX(0)) for d in ("X", "Y", "K", "N")])
+        return ca.Function(name, [nu, nudot, phi, delta, thrust], [tau], ["nu", "nudot", "phi", "delta", "thrust"], ["tau"])
+
+    # --- file ------------------------------------------------------------------------------------
+    def to_dict(self) -> dict:
+        return {
+            "schema": SCHEMA,
+            "particulars": _plain(self.particulars.to_dict()),
+            "model": {**self.model.spec(), "terms": [
+                {"name": t.name, "dofs": list(t.dofs), "regressor": list(t.formula), "group": t.group} for t in self.model.terms]},
+            "coefficients": {n: self.coefficients[n] for n in self.model.names},
+            "covariance": {"names": list(self.model.names), "matrix": self.covariance.tolist()},
+            "envelope": _plain(self.envelope),
+            "provenance": _plain(self.provenance),
+            "fit": _plain(self.fit),
+        }
+
+    def save(self, path) -> Path:
+        return atomic_write_text(path, json.dumps(self.to_dict(), indent=1, allow_nan=True) + "\n")
+
+
+def _plain(obj):
+    if isinstance(obj, dict):
+        return {str(k): _plain(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [_plain(v) for v in obj]
+    if isinstance(obj, np.ndarray):
+        return obj.tolist()
+    if isinstance(obj, (np.floating, np.integer, np.bool_)):
+        return obj.item()
+    return obj
+
+
+def load_vessel(path) -> Vessel:
+    """Read and validate a vessel file; older schema versions are upgraded."""
+    path = Path(path)
+    if not path.is_file():
+        raise VesselFileError("no such file", file=path, expected="a *.vessel.json file written by `shipid fit -o`")
+    try:
+        data = json.loads(path.read_text(encoding="utf-8"))
+    except (UnicodeDecodeError, json.JSONDecodeError) as exc:
+        raise VesselFileError(f"not valid JSON: {exc}", file=path, expected="a JSON vessel file") from None
+    return vessel_from_dict(data, source=path)
+
+
+def vessel_from_dict(data, source="<dict>") -> Vessel:
+    def fail(message, column=None, expected=None):
+        raise VesselFileError(message, file=source, column=column, expected=expected)
+
+    if not isinstance(data, dict):
+        fail("the file is not a JSON object", expected="an object with schema, particulars, model, coefficients")
+    schema = data.get("schema")
+    if schema not in _KNOWN_SCHEMAS:
+        fail(f"unknown schema {schema!r}", column="schema", expected=f"one of {', '.join(_KNOWN_SCHEMAS)}")
+    data = _upgrade(data)
+    for key in ("particulars", "model", "coefficients"):
+        if not isinstance(data.get(key), dict):
+            fail("missing or not an object", column=key, expected="an object")
+    from shipid.data.validate import SourceLabels, validate_particulars
+    from shipid.errors import CampaignError
+
+    try:
+        particulars, _ = validate_particulars(data["particulars"], SourceLabels(str(source), str(source), str(source)))
+    except CampaignError as exc:
+        fail(exc.message, column=f"particulars.{exc.column}", expected=exc.expected)
+    spec = data["model"]
+    try:
+        model = model_from_spec(spec)
+    except (KeyError, TypeError, ValueError) as exc:
+        fail(f"bad model description: {exc}", column="model", expected="kind lagrangian|abkowitz, dofs and options")
+    terms = [t.get("name") for t in spec.get("terms", [])] if isinstance(spec.get("terms"), list) else None
+    if terms is not None and terms != model.names:
+        fail("the term list does not match the model's terms (written by another shipid version?)", column="model.terms",
+             expected=", ".join(model.names))
+    coefficients = {}
+    for name in model.names:
+        entry = data["coefficients"].get(name)
+        if not isinstance(entry, dict) or isinstance(entry.get("value"), bool) or not isinstance(entry.get("value"), (int, float)):
+            fail("missing or not a number", column=f"coefficients.{name}.value", expected="a number")
+        if not np.isfinite(entry["value"]):
+            fail("not finite", column=f"coefficients.{name}.value", expected="a finite number")
+        coefficients[name] = dict(entry)
+    extra = set(data["coefficients"]) - set(model.names)
+    if extra:
+        fail(f"coefficients not in the model: {', '.join(sorted(extra))}", column="coefficients", expected="only the model's terms")
+    cov = data.get("covariance") or {}
+    matrix = np.asarray(cov.get("matrix", np.zeros((len(model.names),) * 2)), dtype=float)
+    if matrix.shape != (len(model.names),) * 2:
+        fail(f"covariance has shape {matrix.shape}", column="covariance.matrix", expected=f"{len(model.names)} x {len(model.names)}")
+    envelope = data.get("envelope") or {}
+    envelope.setdefault("valid_at_low_speed", model.valid_at_low_speed)
+    return Vessel(particulars, model, coefficients, matrix, envelope, data.get("provenance") or {}, data.get("fit") or {})
+
+
+def _upgrade(data: dict) -> dict:
+    """Bring an older schema to the current one.  shipid.vessel/0 (pre-release) stored coefficients
+    as name -> value and had no covariance."""
+    if data.get("schema") == "shipid.vessel/0":
+        data = dict(data)
+        data["coefficients"] = {n: (v if isinstance(v, dict) else {"value": v, "status": "fitted"})
+                                for n, v in (data.get("coefficients") or {}).items()}
+        data["schema"] = SCHEMA
+    return data

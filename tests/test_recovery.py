@@ -1,0 +1,75 @@
+"""Recovery: campaigns generated from known coefficients of each model's own structure are fitted back."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from shipid.identify import OLS, ConstrainedLS, Ridge, fit_model
+
+from conftest import make_synthetic
+
+
+def _max_relative_error(result, truth):
+    errors = {n: abs(c.value - truth[n]) / abs(truth[n]) for n, c in result.coefficients.items()
+              if c.status == "fitted" and truth[n] != 0}
+    worst = max(errors, key=errors.get)
+    return errors[worst], worst
+
+
+@pytest.mark.parametrize("fixture", ["lagrangian_clean", "abkowitz_clean"])
+def test_noise_free_recovery_is_exact(fixture, request):
+    campaign, model, truth = request.getfixturevalue(fixture)
+    result = fit_model(campaign, model, OLS())
+    error, worst = _max_relative_error(result, truth)
+    assert error < 1e-6, f"{worst} recovered to {error:.2e} relative"
+    forces = result.predict(campaign)
+    for dof in model.dofs:
+        measured = campaign.column(dof)
+        assert np.max(np.abs(forces[dof] - measured)) <= 1e-6 * np.max(np.abs(measured))
+
+
+@pytest.mark.parametrize("kind", ["lagrangian", "abkowitz"])
+def test_noise_free_recovery_three_dof(kind):
+    campaign, model, truth = make_synthetic(kind, roll=False, seed=4)
+    result = fit_model(campaign, model, OLS())
+    error, worst = _max_relative_error(result, truth)
+    assert error < 1e-6, f"{worst} recovered to {error:.2e} relative"
+
+
+@pytest.mark.parametrize("kind", ["lagrangian", "abkowitz"])
+def test_noisy_recovery_within_intervals(kind):
+    campaign, model, truth = make_synthetic(kind, noise=0.02, seed=7)
+    result = fit_model(campaign, model, OLS())
+    z = np.array([(c.value - truth[n]) / c.stderr for n, c in result.coefficients.items() if c.status == "fitted"])
+    covered = np.mean(np.abs(z) <= 1.96)
+    # white noise: the 95 % intervals cover the truth about 95 % of the time; never wildly outside
+    assert covered >= 0.85, f"only {covered:.0%} of intervals contain the truth"
+    assert np.max(np.abs(z)) < 5.0
+    # the fitted forces are close to the noise-free forces: the residual is the noise
+    clean = model.forces(truth, __import__("shipid").models.Kinematics.from_campaign(campaign), campaign.particulars)
+    fitted = result.predict(campaign)
+    for dof in model.dofs:
+        noise_level = 0.02 * np.std(clean[dof])
+        assert np.sqrt(np.mean((fitted[dof] - clean[dof]) ** 2)) < 0.3 * noise_level
+
+
+def test_ridge_and_constrained_agree_with_ols_on_clean_data(lagrangian_clean):
+    campaign, model, truth = lagrangian_clean
+    ols = fit_model(campaign, model, OLS())
+    ridge = fit_model(campaign, model, Ridge(folds=3))
+    constrained = fit_model(campaign, model, ConstrainedLS())
+    for result in (ridge, constrained):
+        for dof in model.dofs:
+            assert result.metrics[dof]["r2"] > 0.999999
+    # the truth satisfies the physical signs, so the constraints are inactive and the optimum is the same
+    a, b = ols.values, constrained.values
+    assert np.allclose(a, b, rtol=1e-3, atol=1e-6 * np.abs(a).max())
+
+
+def test_added_masses_are_one_parameter_across_dofs(lagrangian_clean):
+    campaign, model, truth = lagrangian_clean
+    term = model.term("Yrdot")
+    assert term.dofs == ("X", "Y", "K", "N")
+    result = fit_model(campaign, model, OLS())
+    assert result.coefficients["Yrdot"].value == pytest.approx(truth["Yrdot"], rel=1e-6)
+    assert list(result.coefficients).count("Yrdot") == 1
