@@ -1,43 +1,9 @@
-"""Shared fixtures: synthetic campaigns generated from known coefficients of each model's own structure."""
+"""Shared fixtures."""
 from __future__ import annotations
 
-import numpy as np
 import pytest
 
-from shipid.data.synthetic import example_particulars, pmm_samples, standard_test_matrix, synthesize_campaign
-from shipid.models import make_model
-from shipid.models.base import Kinematics
-
-
-def plausible_coefficients(model, particulars, samples, seed=0, magnitude=1.0):
-    """Random coefficients whose terms each contribute forces of one order of magnitude (with random
-    signs), so that every term matters in the recovery."""
-    rng = np.random.default_rng(seed)
-    k = Kinematics(**{c: samples[c].to_numpy() for c in Kinematics.SIGNALS if c in samples.columns})
-    design = model.design(k, particulars, None)
-    rms = {}
-    for dof in model.dofs:
-        A, index = design.blocks[dof]
-        for j, i in enumerate(index):
-            rms[model.names[i]] = max(rms.get(model.names[i], 0.0), float(np.sqrt(np.mean(A[:, j] ** 2))))
-    truth = {n: (rng.uniform(0.5, 1.5) * rng.choice([-1.0, 1.0]) * magnitude / rms[n] if rms.get(n, 0) > 0 else 0.0)
-             for n in model.names}
-    for name, term in zip(model.names, model.terms):
-        if term.sign and truth[name] * term.sign < 0:
-            truth[name] = -truth[name]
-    truth.update(model.default_fixed(particulars, k))
-    return truth
-
-
-def make_synthetic(kind, roll=True, rudder=True, noise=0.0, seed=0, rate=10.0, **options):
-    part = example_particulars(roll)
-    dofs = ("X", "Y", "K", "N") if roll else ("X", "Y", "N")
-    model = make_model(kind, dofs, rudder=rudder, **options)
-    runs = standard_test_matrix(part.U0, roll=roll, rudder=rudder, L=part.L)
-    samples = pmm_samples(runs, rate=rate)
-    truth = plausible_coefficients(model, part, samples, seed=seed, magnitude=1.0 if kind == "abkowitz" else 100.0)
-    campaign = synthesize_campaign(model, truth, part, runs, samples, noise=noise, seed=seed + 1)
-    return campaign, model, truth
+from helpers import make_synthetic
 
 
 @pytest.fixture(scope="session")

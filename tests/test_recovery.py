@@ -6,7 +6,7 @@ import pytest
 
 from shipid.identify import OLS, ConstrainedLS, Ridge, fit_model
 
-from conftest import make_synthetic
+from helpers import make_synthetic
 
 
 def _max_relative_error(result, truth):

@@ -19,7 +19,7 @@ __all__ = ["solve_polynomial", "solve_scan", "limiting_details", "DOF_NAMES"]
 DOF_NAMES = ("surge", "sway", "yaw")
 
 
-def solve_polynomial(layout, case, method, paths, tol=0.01, v_max=60.0, n_seg=64, max_seg=1024):
+def solve_polynomial(layout, case, method, paths, tol=0.01, v_max=60.0, n_seg=128, max_seg=1024):
     """Limits for each (c, w, d) environmental path (each (M, 3)); returns (shapes, aset, V_in, V_out, combo).
 
     The thrusters must deliver −L(s): the path handed to the attainable set is the negated load.
@@ -30,17 +30,26 @@ def solve_polynomial(layout, case, method, paths, tol=0.01, v_max=60.0, n_seg=64
     d = np.concatenate([-p[2] for p in paths])
     s_max = v_max ** 2
     seg = n_seg
+    todo = np.arange(len(c))
+    v_in = np.empty(len(c))
+    v_out = np.empty(len(c))
+    combo = np.empty(len(c), dtype=np.int64)
     while True:
         shapes = case_shapes(layout, case, method, seg)
         aset = AttainableSet(shapes)
-        s_in, combo, _ = aset.limit(c, w, d, s_max=s_max)
-        s_out, _, _ = aset.limit(c, w, d, outer=True, s_max=s_max)
-        v_in = np.where(s_in >= 0, np.sqrt(np.maximum(s_in, 0.0)), -1.0)
-        v_out = np.where(s_out >= 0, np.sqrt(np.maximum(s_out, 0.0)), -1.0)
-        gap = np.where((v_in >= 0) & (v_in < v_max), v_out - v_in, 0.0)
+        # only the points whose bracket is still too wide are recomputed: the polygons of a doubled
+        # resolution contain the coarser ones, so the values stay consistent
+        s_in, cb, _ = aset.limit(c[todo], w[todo], d[todo], s_max=s_max)
+        s_out, _, _ = aset.limit(c[todo], w[todo], d[todo], outer=True, s_max=s_max)
+        v_in[todo] = np.where(s_in >= 0, np.sqrt(np.maximum(s_in, 0.0)), -1.0)
+        v_out[todo] = np.where(s_out >= 0, np.sqrt(np.maximum(s_out, 0.0)), -1.0)
+        combo[todo] = cb
+        gap = np.where((v_in[todo] >= 0) & (v_in[todo] < v_max), v_out[todo] - v_in[todo], 0.0)
         if gap.max(initial=0.0) <= tol or seg >= max_seg:
             break
+        todo = todo[gap > tol]
         seg *= 2
+    # combination indices are the same at every resolution (the pieces depend on sectors, not on seg)
     shape = (len(paths), -1)
     return shapes, aset, v_in.reshape(shape), v_out.reshape(shape), combo.reshape(shape)
 
@@ -81,7 +90,7 @@ def solve_scan(aset, demand, m, tol=0.01, v_max=60.0, dv=0.5, outer=False):
     return lo
 
 
-def limiting_details(shapes, aset, tau, beta=None, length=1.0):
+def limiting_details(shapes, aset, tau, beta=None, length=1.0, combo=None):
     """Allocation at a load ``tau`` (3,) at the limit: (forces (T, 2), utilisation (T,), limiting DOF, combo).
 
     The limiting DOF is the dominant component of the violated facet normal just past the limit, in
@@ -89,10 +98,15 @@ def limiting_details(shapes, aset, tau, beta=None, length=1.0):
     """
     beta = np.ones(len(shapes)) if beta is None else np.asarray(beta, float)
     best = None
-    for j, combo in enumerate(aset.combos):
+    # the combination that reached the limit first; else those that contain the load
+    order = [combo] if combo is not None and combo >= 0 else []
+    order += [j for j in range(len(aset.combos)) if j not in order]
+    for j in order:
         forces, u = allocate(shapes, aset.combo_choice[j], tau, beta)
         if forces is not None and (best is None or u < best[1]):
             best = (forces, u, j)
+        if best is not None and best[1] <= 1.0 + 1e-4:
+            break
     if best is None:
         return None, None, "", -1
     forces, u, j = best

@@ -51,7 +51,7 @@ class CapabilityResult:
     summary: dict
 
 
-def _rows_details(study, shapes, aset, case, current, theta_deg, v, v_up, demand_at, beta_at, rows, alloc, loads):
+def _rows_details(study, shapes, aset, case, current, theta_deg, v, v_up, demand_at, combos, rows, alloc, loads):
     """Tables at the limit for one current: rows of capability, allocation and loads."""
     env = study.environment
     for k, th in enumerate(theta_deg):
@@ -63,7 +63,8 @@ def _rows_details(study, shapes, aset, case, current, theta_deg, v, v_up, demand
         row["hs"] = round(float(hs), 4)
         if study.details and v[k] >= 0:
             tau, beta = demand_at(np.array([np.radians(th)]), np.array([speed]), k)
-            forces, util, dof, _ = limiting_details(shapes, aset, tau[0], beta[0] if beta is not None else None, study.length)
+            forces, util, dof, _ = limiting_details(shapes, aset, tau[0], beta[0] if beta is not None else None, study.length,
+                                                    None if combos is None else int(combos[k]))
             if v[k] >= study.v_max - 1e-9:
                 dof = "none"
             row["limiting_dof"] = dof
@@ -117,7 +118,7 @@ def run_case(task: dict) -> dict:
     if study.method == "cppp":
         if env.polynomial:
             paths = [env.path(theta, vc) for vc in study.currents]
-            shapes, aset, v_in, v_out, _ = solve_polynomial(study.layout, case, "cppp", paths, study.tol, study.v_max)
+            shapes, aset, v_in, v_out, combos = solve_polynomial(study.layout, case, "cppp", paths, study.tol, study.v_max)
         else:
             shapes = case_shapes(study.layout, case, "cppp", 256)
             aset = AttainableSet(shapes)
@@ -128,11 +129,12 @@ def run_case(task: dict) -> dict:
                 v_in.append(solve_scan(aset, demand, len(theta), study.tol, study.v_max))
                 v_out.append(solve_scan(aset, demand, len(theta), study.tol, study.v_max, outer=True))
             v_in, v_out = np.array(v_in), np.array(v_out)
+            combos = None
         for i, vc in enumerate(study.currents):
             def demand_at(th, v, k, vc=vc):
                 return -env.loads_at(th, vc, v), None
             _rows_details(study, shapes, aset, case, np.full(len(theta), vc), theta_deg, v_in[i], v_out[i],
-                          demand_at, None, rows, alloc, loads)
+                          demand_at, None if combos is None else combos[i], rows, alloc, loads)
     else:
         shapes = case_shapes(study.layout, case, "dnv-l1", 256)
         aset = AttainableSet(shapes)

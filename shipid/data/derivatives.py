@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 import pandas as pd
-from scipy.signal import savgol_filter
+from scipy.signal import savgol_coeffs, savgol_filter
 
 __all__ = ["derive_accelerations", "dominant_frequency", "HARMONIC_TESTS"]
 
@@ -39,23 +39,27 @@ def _harmonic_derivative(t, x, omega):
         cols += [np.cos(w * t), np.sin(w * t)]
         dcols += [-w * np.sin(w * t), w * np.cos(w * t)]
     A = np.column_stack(cols)
-    coef, *_ = np.linalg.lstsq(A, x, rcond=None)
+    # normal equations: the harmonic basis over whole periods is near-orthogonal, and a 7x7 solve
+    # avoids LAPACK's per-call overhead on hundreds of runs
+    coef = np.linalg.solve(A.T @ A, A.T @ x)
     fit = A @ coef
     spread = np.ptp(x)
     ok = spread == 0 or np.sqrt(np.mean((x - fit) ** 2)) <= _HARMONIC_TOLERANCE * spread
     return np.column_stack(dcols) @ coef, ok
 
 
+def _savgol_window(dt: float, n: int) -> int:
+    window = max(7, int(round(1.0 / dt)) | 1)
+    return min(window, n if n % 2 == 1 else n - 1)
+
+
 def _savgol_derivative(t, x):
+    """Cubic Savitzky-Golay derivative over ~1 s; one convolution, the half-window at each end from
+    scipy's polynomial edge fit (or a central difference when the sampling is not uniform)."""
     dt = np.diff(t)
-    uniform = np.allclose(dt, dt.mean(), rtol=1e-3, atol=0)
-    if not uniform:
+    if not np.allclose(dt, dt.mean(), rtol=1e-3, atol=0):
         return np.gradient(x, t), "gradient"
-    n = len(t)
-    window = int(round(1.0 / dt.mean())) | 1
-    window = max(7, min(window, (n - 1) | 1 if n % 2 == 0 else n))
-    if window > n:
-        window = n if n % 2 == 1 else n - 1
+    window = _savgol_window(dt.mean(), len(t))
     poly = min(3, window - 1)
     return savgol_filter(x, window, poly, deriv=1, delta=dt.mean(), mode="interp"), "savgol"
 
@@ -66,12 +70,11 @@ def derive_accelerations(samples: pd.DataFrame, runs: pd.DataFrame, method: str 
         raise ValueError(f"unknown derivation method {method!r}; use auto, harmonic or savgol")
     present = [a for _, a in _PAIRS if a in samples.columns]
     if present:
-        out = samples.copy()
         for v, a in _PAIRS:
-            if a not in out.columns:
-                out[a] = 0.0
-        return out, {run: "measured" for run in runs.index}
-    out = samples.copy()
+            if a not in samples.columns:
+                samples[a] = 0.0
+        return samples, {run: "measured" for run in runs.index}
+    out = samples
     derived = {a: np.zeros(len(out)) for _, a in _PAIRS}
     sources = {}
     run_values = out["run"].to_numpy()
@@ -79,28 +82,85 @@ def derive_accelerations(samples: pd.DataFrame, runs: pd.DataFrame, method: str 
     starts = np.concatenate([[0], boundaries])
     stops = np.concatenate([boundaries, [len(out)]])
     t_all = out["t"].to_numpy()
+    columns = {v: out[v].to_numpy() for v, _ in _PAIRS if v in out.columns}
+    test_type = runs["test_type"].to_dict()
+    omegas = runs["omega"].to_dict() if "omega" in runs.columns else {}
+    savgol_runs = []
     for start, stop in zip(starts, stops):
         run_id = run_values[start]
-        info = runs.loc[run_id]
         t = t_all[start:stop]
-        harmonic = method == "harmonic" or (method == "auto" and info["test_type"] in HARMONIC_TESTS)
-        omega = float(info["omega"]) if "omega" in runs.columns and np.isfinite(info.get("omega", np.nan)) else None
+        harmonic = method == "harmonic" or (method == "auto" and test_type[run_id] in HARMONIC_TESTS)
+        if not harmonic:
+            savgol_runs.append((start, stop))
+            continue
+        omega = omegas.get(run_id, np.nan)
         used = set()
-        for v, a in _PAIRS:
-            if v not in out.columns:
+        for (v, a) in _PAIRS:
+            if v not in columns:
                 continue
-            x = out[v].to_numpy()[start:stop]
-            if harmonic:
-                w = omega if omega else dominant_frequency(t, x if np.ptp(x) > 0 else t)
-                d, ok = _harmonic_derivative(t, x, w) if w > 0 else (None, False)
-                if ok:
-                    derived[a][start:stop] = d
-                    used.add("harmonic")
-                    continue
-            d, how = _savgol_derivative(t, x)
+            x = columns[v][start:stop]
+            w = omega if np.isfinite(omega) and omega > 0 else dominant_frequency(t, x if np.ptp(x) > 0 else t)
+            d, ok = _harmonic_derivative(t, x, w) if w > 0 else (None, False)
+            if not ok:
+                d, how = _savgol_derivative(t, x)
+                used.add(how)
+            else:
+                used.add("harmonic")
             derived[a][start:stop] = d
-            used.add(how)
         sources[run_id] = "+".join(sorted(used)) if used else "none"
+    _savgol_many(t_all, columns, derived, savgol_runs, run_values, sources)
     for a, values in derived.items():
         out[a] = values
     return out, sources
+
+
+def _edge_operators(window: int, poly: int, dt: float):
+    """Matrices giving the derivative at the first / last half-window samples from a polynomial fit
+    to the first / last ``window`` samples (what scipy's mode='interp' does, as one matrix each)."""
+    half = window // 2
+    tau = np.arange(window) * dt
+    V = np.vander(tau, poly + 1, increasing=True)
+    P = np.linalg.pinv(V)  # polynomial coefficients from samples
+    dV = np.column_stack([k * tau ** (k - 1) if k > 0 else np.zeros_like(tau) for k in range(poly + 1)])
+    D = dV @ P  # derivative at every sample of the window
+    return D[:half], D[window - half:]
+
+
+def _savgol_many(t_all, columns, derived, spans, run_values, sources):
+    """Savitzky-Golay derivatives of many runs with one convolution per signal (runs of the same
+    sampling interval), each run's ends then redone on its own data so no run sees another's samples."""
+    by_dt = {}
+    for start, stop in spans:
+        t = t_all[start:stop]
+        dt = np.diff(t)
+        if len(t) < 7 or not np.allclose(dt, dt.mean(), rtol=1e-3, atol=0):
+            for v, a in _PAIRS:
+                if v in columns:
+                    derived[a][start:stop] = np.gradient(columns[v][start:stop], t)
+            sources[run_values[start]] = "gradient"
+            continue
+        by_dt.setdefault(round(float(dt.mean()), 12), []).append((start, stop))
+    for dt, group in by_dt.items():
+        window = _savgol_window(dt, min(stop - start for start, stop in group))
+        half = window // 2
+        poly = min(3, window - 1)
+        coeffs = savgol_coeffs(window, poly, deriv=1, delta=dt, use="conv")
+        head, tail = _edge_operators(window, poly, dt)
+        starts = np.array([start for start, _ in group])
+        stops = np.array([stop for _, stop in group])
+        first = starts[:, None] + np.arange(window)
+        last = stops[:, None] - window + np.arange(window)
+        for v, a in _PAIRS:
+            if v not in columns:
+                continue
+            x = columns[v]
+            full = np.convolve(x, coeffs, mode="same")
+            d_head = x[first] @ head.T
+            d_tail = x[last] @ tail.T
+            for i, (start, stop) in enumerate(group):
+                d = full[start:stop]
+                d[:half] = d_head[i]
+                d[-half:] = d_tail[i]
+                derived[a][start:stop] = d
+        for start, stop in group:
+            sources[run_values[start]] = "savgol"

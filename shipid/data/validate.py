@@ -134,7 +134,8 @@ def validate_samples(samples: pd.DataFrame, runs: pd.DataFrame, labels: SourceLa
                             expected="all of " + ", ".join(needed_accel) + " or none (then they are derived)")
     if len(samples) == 0:
         raise CampaignError("no samples", file=labels.samples, expected="at least one row per run")
-    samples["run"] = samples["run"].astype(str).str.strip()
+    codes, uniques = pd.factorize(samples["run"].astype(str), sort=False)
+    samples["run"] = np.asarray([u.strip() for u in uniques], dtype=object)[codes]
     numeric_columns = [c for c in samples.columns if c != "run" and c in _NUMERIC_SAMPLE_COLUMNS]
     for column in numeric_columns:
         values = pd.to_numeric(samples[column], errors="coerce").to_numpy(dtype=float)
@@ -152,8 +153,10 @@ def validate_samples(samples: pd.DataFrame, runs: pd.DataFrame, labels: SourceLa
         raise CampaignError(f"run {samples['run'].iloc[i]!r} is not in the run table", file=labels.samples,
                             row=i + labels.row_offset, column="run", expected="a run id listed in " + labels.runs)
     # keep the file order of samples within a run; runs in the order of the run table
-    order = pd.Categorical(samples["run"], categories=list(runs.index), ordered=True)
-    samples = samples.assign(_order=order, _row=np.arange(len(samples))).sort_values(["_order", "_row"], kind="stable")
+    order = pd.Categorical(samples["run"], categories=list(runs.index), ordered=True).codes
+    samples["_row"] = np.arange(len(samples))
+    if np.any(np.diff(order) < 0):
+        samples = samples.iloc[np.argsort(order, kind="stable")]
     counts = samples["run"].value_counts()
     for run_id in runs.index:
         n = int(counts.get(run_id, 0))
@@ -168,7 +171,7 @@ def validate_samples(samples: pd.DataFrame, runs: pd.DataFrame, labels: SourceLa
         raise CampaignError(f"time does not increase (t = {t[j]!r} after {t[j - 1]!r})", file=labels.samples,
                             row=int(samples["_row"].iloc[j]) + labels.row_offset, run=samples["run"].iloc[j], column="t",
                             expected="strictly increasing time within each run")
-    return samples.drop(columns=["_order", "_row"]).reset_index(drop=True)
+    return samples.drop(columns=["_row"]).reset_index(drop=True)
 
 
 _NUMERIC_SAMPLE_COLUMNS = set(REQUIRED_SAMPLE_COLUMNS[1:]) | set(ROLL_COLUMNS) | set(ACCEL_COLUMNS) | set(CONTROL_COLUMNS)

@@ -57,7 +57,7 @@ def harmonic_derivatives(campaign) -> pd.DataFrame:
         Sx = _phasor(t, x, omega)
         if abs(Sx) == 0:
             continue
-        U = float(np.mean(np.hypot(s["u"].to_numpy(), s["v"].to_numpy())))
+        U = float(info["U"])  # basins make the derivatives non-dimensional with the carriage speed
         row = {"run": run_id, "test_type": kind, "U": round(float(info["U"]), 6), "omega": omega,
                "omega_prime": omega * part.L / U, "amplitude": abs(Sx)}
         dofs = ("K",) if kind == "pure_roll" else tuple(d for d in ("Y", "N") if d in campaign.dofs)

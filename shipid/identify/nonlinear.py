@@ -25,7 +25,8 @@ class NonlinearLS:
 
     name = "nonlinear"
 
-    def __init__(self, parameter: str = "decay", bounds=(0.01, 5.0), inner=None, xatol: float = 1e-4):
+    def __init__(self, parameter: str = "decay", bounds=(0.01, 5.0), inner=None, xatol: float = 1e-5, scan: int = 13):
+        self.scan = int(scan)
         self.parameter = parameter
         self.bounds = tuple(float(b) for b in bounds)
         self.inner = inner
@@ -60,8 +61,13 @@ class NonlinearLS:
             return score
 
         lo, hi = np.log(self.bounds[0]), np.log(self.bounds[1])
-        best = minimize_scalar(rss, bounds=(lo, hi), method="bounded", options={"xatol": self.xatol})
-        value = float(np.exp(best.x))
+        # a coarse scan first (the profile can have several dips), then Brent inside the best bracket
+        grid = np.linspace(lo, hi, self.scan)
+        scores = [rss(g) for g in grid]
+        i = int(np.argmin(scores))
+        bracket = (grid[max(i - 1, 0)], grid[min(i + 1, len(grid) - 1)])
+        best = minimize_scalar(rss, bounds=bracket, method="bounded", options={"xatol": self.xatol})
+        value = float(np.exp(best.x if best.fun <= scores[i] else grid[i]))
         final = fit_model(campaign, variant(value), inner, fixed=fixed, links=links)
         h = max(1e-3 * value, 1e-6)
         r0, rp, rm = rss(np.log(value)), rss(np.log(value + h)), rss(np.log(max(value - h, 1e-9)))

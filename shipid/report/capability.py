@@ -43,7 +43,7 @@ def polar_figure(cap, by="current", case="intact", title=""):
     for key, g in groups:
         g = g.sort_values("direction_deg")
         th, r = _closed(g["direction_deg"].to_numpy(), g["max_wind"].to_numpy())
-        ax.plot(th, r, marker=".", label=label(key))
+        ax.plot(th, r, marker=".", label=label(key), lw=2.5 if key == "intact" else 1.2, zorder=5 if key == "intact" else 2)
     ax.set_rlabel_position(135)
     ax.set_title((title + "\n" if title else "") + "limiting mean wind speed [m/s]; direction the environment comes FROM, 0° = head-on",
                  fontsize=9)
@@ -63,7 +63,8 @@ def dp_number_figure(cap, title=""):
     for key, g in cap.groupby("case", sort=False):
         g = g.sort_values("direction_deg")
         th, r = _closed(g["direction_deg"].to_numpy(), g["dp_number"].to_numpy())
-        ax.plot(th, r, marker=".", label=str(key))
+        # intact on top and thicker: failure curves often coincide with it
+        ax.plot(th, r, marker=".", label=str(key), lw=2.5 if key == "intact" else 1.2, zorder=5 if key == "intact" else 2)
     ax.set_rlim(0, 11)
     ax.set_rticks(range(0, 12))
     ax.set_title((title + "\n" if title else "") + "DP capability number (Beaufort); direction coming FROM, 0° = head-on", fontsize=9)

@@ -114,7 +114,8 @@ def first_exit(normals, h, c, w, d, tol, dtype=np.float32):
         np.multiply(gam, -2.0 if d is not None else -1.0, out=gam)      # gam := −2γ (or −γ) ≥ 0 inside
         if d is None:
             np.maximum(b, 0.0, out=b)                                  # (b + |b|)/2
-            inv = np.divide(b, gam, out=b)
+            with np.errstate(divide="ignore", invalid="ignore"):
+                inv = np.divide(b, gam, out=b)
         else:
             a = d[sl].astype(dtype) @ nt
             disc = b * b
@@ -122,7 +123,8 @@ def first_exit(normals, h, c, w, d, tol, dtype=np.float32):
             bad = disc < 0
             np.sqrt(np.maximum(disc, 0.0, out=disc), out=disc)
             b += disc
-            inv = np.divide(b, gam, out=b)
+            with np.errstate(divide="ignore", invalid="ignore"):
+                inv = np.divide(b, gam, out=b)
             inv[bad] = 0.0
         inv[~np.isfinite(inv)] = 0.0                                   # γ = 0 (on a facet) with b ≤ 0
         k = np.argmax(inv, axis=1)
@@ -132,39 +134,6 @@ def first_exit(normals, h, c, w, d, tol, dtype=np.float32):
         out_s[sl] = np.where(outside, -1.0, sv)
         out_k[sl] = k
     return out_s, out_k
-
-
-def line_interval(normals, h, c, w, tol):
-    """Feasible interval [lo, hi] of s ≥ 0 on the straight path c + s w (empty: lo > hi).
-
-    Returns (lo, hi, facet of hi), each (M,).  One pass over the facets: facets with n·w > 0 bound s
-    from above, those with n·w < 0 from below.
-    """
-    m = len(c)
-    lo_out, hi_out = np.empty(m), np.empty(m)
-    k_out = np.empty(m, dtype=np.int64)
-    nt = np.ascontiguousarray(normals.T)
-    step = max(1, _CHUNK // max(len(normals), 1))
-    for lo in range(0, m, step):
-        sl = slice(lo, min(m, lo + step))
-        hh = h[None, :] if h.ndim == 1 else h[:, sl].T
-        gam = c[sl] @ nt
-        gam -= hh
-        b = w[sl] @ nt
-        with np.errstate(divide="ignore", invalid="ignore"):
-            r = np.divide(gam, b)
-        np.negative(r, out=r)
-        pos = b > 0
-        upper = np.where(pos, r, np.inf)
-        lower = np.where(b < 0, r, -np.inf)
-        flat_bad = ((b == 0) & (gam > tol)).any(axis=1)      # parallel facet already violated
-        k = np.argmin(upper, axis=1)
-        rows = np.arange(upper.shape[0])
-        hi = upper[rows, k]
-        lo_s = np.maximum(lower.max(axis=1), 0.0)
-        hi = np.where(flat_bad, -np.inf, hi)
-        lo_out[sl], hi_out[sl], k_out[sl] = lo_s, hi, k
-    return lo_out, hi_out, k_out
 
 
 class AttainableSet:
@@ -206,8 +175,11 @@ class AttainableSet:
 
         c, w, d: (M, 3) loads at s = 0, per unit s and per unit s².  Returns (s (M,), combo (M,), facet (M,));
         s = −1 where even c cannot be held; s is capped at ``s_max``.
-        The union over piece combinations is walked as a chain: from the current point, every
-        combination that contains it is followed to its exit, and the furthest exit is the next point.
+        The union over piece combinations is walked as a chain: every combination's exit from s = 0 is
+        found in one pass; then, from the furthest exit, any combination that contains that point is
+        followed to its own exit, until none goes further.  On a straight path a combination that
+        contains s = 0 is an interval [0, b] and cannot extend the chain, so only those that started
+        outside are checked.
         """
         c = np.atleast_2d(np.asarray(c, float))
         w = np.atleast_2d(np.asarray(w, float))
@@ -216,101 +188,58 @@ class AttainableSet:
         beta = np.ones(len(self.shapes)) if beta is None else np.asarray(beta, float)
         m = len(c)
         tol = 1e-9 * self.scale
-        if straight:
-            return self._limit_straight(c, w, beta, outer, s_max, tol)
-        s_cur = np.zeros(m)
-        best = np.full(m, -1.0)
-        combo_at = np.full(m, -1)
-        facet_at = np.full(m, -1)
-        active = np.ones(m, bool)
-        for _ in range(len(self.combos) + 1):
-            if not active.any():
-                break
-            idx = np.flatnonzero(active)
-            sc = s_cur[idx]
-            cc = c[idx] + sc[:, None] * w[idx] + (sc ** 2)[:, None] * d[idx]
-            wc = w[idx] + 2.0 * sc[:, None] * d[idx]
-            dc = d[idx]
-            step_best = np.full(len(idx), -1.0)
-            step_combo = np.full(len(idx), -1)
-            step_facet = np.full(len(idx), -1)
-            for j, combo in enumerate(self.combos):
-                b = beta * self.outer[j] if outer else beta
-                bb = b if b.ndim == 1 else b[idx]
-                h = combo.offsets(bb)
-                if _ > 0:
-                    # after the first step, follow only the combinations that contain the point
-                    inside = combo.margin(cc, bb) <= tol
-                    if not inside.any():
-                        continue
-                    s = np.full(len(idx), -1.0)
-                    f = np.full(len(idx), -1)
-                    hi = h if h.ndim == 1 else h[:, inside]
-                    s[inside], f[inside] = first_exit(combo.normals, hi, cc[inside], wc[inside],
-                                                      None if straight else dc[inside], tol)
-                else:
-                    s, f = first_exit(combo.normals, h, cc, wc, None if straight else dc, tol)
-                better = s > step_best
-                step_best = np.where(better, s, step_best)
-                step_combo = np.where(better, j, step_combo)
-                step_facet = np.where(better, f, step_facet)
-            held = step_best >= 0
-            new = np.where(held, sc + step_best, -1.0)
-            first = best[idx] < 0
-            improved = held & (first | (new > best[idx] + 1e-12 * np.maximum(1.0, best[idx])))
-            upd = idx[improved]
-            best[upd] = new[improved]
-            combo_at[upd] = step_combo[improved]
-            facet_at[upd] = step_facet[improved]
-            # continue only where the chain moved on, is finite and below the cap
-            s_cur[upd] = best[upd]
-            active[:] = False
-            active[upd] = np.isfinite(best[upd]) & (best[upd] < s_max) & (len(self.combos) > 1)
-        best = np.where(np.isfinite(best), np.minimum(best, s_max), s_max)
-        return best, combo_at, facet_at
-
-    def _limit_straight(self, c, w, beta, outer, s_max, tol):
-        """Straight path: each combination's feasible s is an interval; all of them usually contain 0
-        (then the union's exit is the largest exit).  Where some combination starts outside, its
-        interval may begin later: those points are walked as a union of intervals (float64)."""
-        m = len(c)
-        ss, ks = [], []
+        offsets = []
         for j, combo in enumerate(self.combos):
             b = beta * self.outer[j] if outer else beta
-            s, k = first_exit(combo.normals, combo.offsets(b), c, w, None, tol)
+            offsets.append(combo.offsets(b))
+        ss, ks = [], []
+        for j, combo in enumerate(self.combos):
+            s, k = first_exit(combo.normals, offsets[j], c, w, None if straight else d, tol)
             ss.append(s)
             ks.append(k)
         ss, ks = np.array(ss), np.array(ks)
         j = np.argmax(ss, axis=0)
         cols = np.arange(m)
-        best, combo_at, facet = ss[j, cols], j, ks[j, cols]
-        redo = np.flatnonzero((ss < 0).any(axis=0)) if len(self.combos) > 1 else np.array([], int)
-        if redo.size:
-            los, his, kk = [], [], []
+        best, combo_at, facet_at = ss[j, cols], j.copy(), ks[j, cols]
+        started_out = ss < 0
+        active = (best >= 0) & np.isfinite(best) & (best < s_max)
+        if straight:
+            active &= started_out.any(axis=0)
+        for _ in range(len(self.combos) if len(self.combos) > 1 else 0):
+            idx = np.flatnonzero(active)
+            if idx.size == 0:
+                break
+            # step back a hair: the exit point of one combination is on its boundary, and the next
+            # combination (e.g. the other half of a split sector) touches it there
+            sc = best[idx] * (1.0 - 1e-6)
+            cc = c[idx] + sc[:, None] * w[idx] + (sc ** 2)[:, None] * d[idx]
+            wc = w[idx] + 2.0 * sc[:, None] * d[idx]
+            dc = None if straight else d[idx]
+            slack = tol + 1e-6 * np.abs(cc).max(axis=1)
+            moved = np.zeros(idx.size, bool)
             for jj, combo in enumerate(self.combos):
-                b = beta * self.outer[jj] if outer else beta
-                h = combo.offsets(b)
-                lo, hi, k = line_interval(combo.normals, h if h.ndim == 1 else h[:, redo], c[redo], w[redo], tol)
-                los.append(lo)
-                his.append(hi)
-                kk.append(k)
-            lo, hi, kk = np.array(los), np.array(his), np.array(kk)
-            eps = 1e-9 * np.maximum(1.0, np.abs(np.where(np.isfinite(hi), hi, 0.0)).max(axis=0))
-            ok = lo <= hi + eps
-            cur = np.where((ok & (lo <= eps)).any(axis=0), 0.0, -1.0)
-            cat = np.full(redo.size, -1)
-            for _ in range(len(self.combos)):
-                reach = ok & (lo <= cur + eps) & (hi >= cur - eps) & (cur >= 0)
-                cand = np.where(reach, hi, -np.inf)
-                jj = np.argmax(cand, axis=0)
-                nb = cand[jj, np.arange(redo.size)]
-                moved = nb > cur + eps
-                cat = np.where(reach.any(axis=0) & (moved | (cat < 0)), jj, cat)
-                cur = np.where(moved, nb, cur)
-                if not moved.any():
-                    break
-            best[redo] = cur
-            combo_at[redo] = cat
-            facet[redo] = np.where(cat >= 0, kk[np.maximum(cat, 0), np.arange(redo.size)], -1)
+                cand = (combo_at[idx] != jj) & (started_out[jj, idx] if straight else True)
+                if not cand.any():
+                    continue
+                h = offsets[jj]
+                sub = np.flatnonzero(cand)
+                hs = h if h.ndim == 1 else h[:, idx[sub]]
+                inside = combo.margin(cc[sub], hs if hs.ndim == 1 else hs) <= slack[sub] if h.ndim == 1 else \
+                    (combo.normals @ cc[sub].T - hs).max(axis=0) <= slack[sub]
+                if not inside.any():
+                    continue
+                sub = sub[inside]
+                hh = h if h.ndim == 1 else h[:, idx[sub]]
+                s, k = first_exit(combo.normals, hh, cc[sub], wc[sub], None if dc is None else dc[sub], tol)
+                new = sc[sub] + np.maximum(s, 0.0)
+                better = (s >= 0) & (new > best[idx[sub]] * (1.0 + 1e-9))
+                if better.any():
+                    tgt = idx[sub[better]]
+                    best[tgt] = new[better]
+                    combo_at[tgt] = jj
+                    facet_at[tgt] = k[better]
+                    moved[sub[better]] = True
+            active[:] = False
+            active[idx[moved]] = np.isfinite(best[idx[moved]]) & (best[idx[moved]] < s_max)
         best = np.where(np.isfinite(best), np.minimum(best, s_max), s_max)
-        return best, combo_at, facet
+        return best, combo_at, facet_at

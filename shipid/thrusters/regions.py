@@ -75,7 +75,7 @@ def _notch_radius(phi, t, notches):
         if not np.any(inside):
             continue
         # line from C = βT at angle 0 to E = T at angle ±w (local frame), ray at angle d
-        w = n.half_width * np.sign(d[inside])
+        w = n.half_width * np.where(d[inside] < 0, -1.0, 1.0)      # the centre itself: either side
         cx, cy = n.factor * t, 0.0
         ex, ey = t * np.cos(w), t * np.sin(w)
         ux, uy = np.cos(d[inside]), np.sin(d[inside])
@@ -104,7 +104,7 @@ def _outer_factor(verts, dense):
     return float(max(1.0, g.max()))
 
 
-def _wedge_pieces(start, end, rfun, step, breaks):
+def _wedge_pieces(start, end, rfun, step, breaks, corners=()):
     """Split the arc [start, end] at ``breaks`` and into spans ≤ π; polygon = origin + boundary samples."""
     cuts = sorted({start, end, *[b for b in breaks if start < b < end]})
     spans = []
@@ -116,7 +116,7 @@ def _wedge_pieces(start, end, rfun, step, breaks):
     for a, b in spans:
         n = max(1, math.ceil((b - a) / step))
         phi = np.linspace(a, b, n + 1)
-        extra = [p for p in breaks if a < p < b]
+        extra = [p + k * TWO_PI for p in [*breaks, *corners] for k in (-1, 0, 1, 2) if a < p + k * TWO_PI < b]
         if extra:
             phi = np.unique(np.concatenate([phi, extra]))
         r = rfun(np.mod(phi, TWO_PI))
@@ -154,6 +154,7 @@ def azimuth_shape(name, x, y, thrust, forbidden=(), notches=(), n_seg=128) -> Th
         arcs = [(0.0, TWO_PI)]
     pieces, outers = [], []
     centres = sorted(n.centre % TWO_PI for n in notches)
+    corners = [(n.centre + sgn * n.half_width) % TWO_PI for n in notches for sgn in (-1.0, 1.0)]   # exact vertices
     if not forbidden:
         if not centres:
             # a full disc is one convex polygon (no origin vertex)
@@ -164,12 +165,12 @@ def azimuth_shape(name, x, y, thrust, forbidden=(), notches=(), n_seg=128) -> Th
         else:
             # reflex corners are the notch centres: the disc is split there into wedges
             a = centres[0]
-            p, o = _wedge_pieces(a, a + TWO_PI, rfun, step, [c + (TWO_PI if c <= a else 0.0) for c in centres[1:]])
+            p, o = _wedge_pieces(a, a + TWO_PI, rfun, step, [c + (TWO_PI if c <= a else 0.0) for c in centres[1:]], corners)
             pieces.extend(p)
             outers.extend(o)
     for a, b in (arcs if forbidden else []):
         breaks = [c + k * TWO_PI for c in centres for k in (-1, 0, 1, 2) if a < c + k * TWO_PI < b]
-        p, o = _wedge_pieces(a, b, rfun, step, breaks)
+        p, o = _wedge_pieces(a, b, rfun, step, breaks, corners)
         pieces.extend(p)
         outers.extend(o)
     return ThrusterShape(name, "azimuth", x, y, thrust, thrust, pieces, outers, rfun)

@@ -1,0 +1,97 @@
+"""The neural surrogate of Mahfouz (2007) §5: an MLP predicting the limiting wind speed from the sea state.
+
+Inputs: Hs (m), current speed (m/s), direction as (sin θ, cos θ) — the paper used the angle itself; the
+sin/cos pair removes the false jump at 0°/360°.  Output: max wind speed (m/s).  Default: two hidden layers
+of 33 tanh units, as in the paper, trained with scikit-learn (L-BFGS).  The trained network is saved as
+plain JSON (weights, biases, input/output scaling): no pickle, and :class:`Surrogate` evaluates it with
+numpy in microseconds.
+"""
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+
+from shipid.atomic import atomic_write_json
+from shipid.errors import InputError
+
+__all__ = ["Surrogate", "train_surrogate", "features", "SCHEMA"]
+
+SCHEMA = "shipid.capability-surrogate/1"
+
+
+def features(hs, current, direction_deg) -> np.ndarray:
+    th = np.radians(np.asarray(direction_deg, float))
+    hs, current, th = np.broadcast_arrays(np.asarray(hs, float), np.asarray(current, float), th)
+    return np.stack([hs, current, np.sin(th), np.cos(th)], axis=-1)
+
+
+class Surrogate:
+    """A trained MLP in portable form: ``predict(hs, current, direction_deg)`` -> max wind (m/s)."""
+
+    def __init__(self, weights, biases, x_mean, x_scale, y_mean, y_scale, activation="tanh", meta=None):
+        self.weights = [np.asarray(w, float) for w in weights]
+        self.biases = [np.asarray(b, float) for b in biases]
+        self.x_mean, self.x_scale = np.asarray(x_mean, float), np.asarray(x_scale, float)
+        self.y_mean, self.y_scale = float(y_mean), float(y_scale)
+        self.activation = activation
+        self.meta = meta or {}
+
+    def predict(self, hs, current, direction_deg) -> np.ndarray:
+        a = (features(hs, current, direction_deg) - self.x_mean) / self.x_scale
+        for k, (w, b) in enumerate(zip(self.weights, self.biases)):
+            a = a @ w + b
+            if k < len(self.weights) - 1:
+                a = np.tanh(a) if self.activation == "tanh" else np.maximum(a, 0.0)
+        return np.maximum(a[..., 0] * self.y_scale + self.y_mean, 0.0)
+
+    def to_dict(self) -> dict:
+        return {"schema": SCHEMA, "activation": self.activation, "inputs": ["hs_m", "current_m_s", "sin_dir", "cos_dir"],
+                "output": "max_wind_m_s", "weights": [w.tolist() for w in self.weights],
+                "biases": [b.tolist() for b in self.biases], "x_mean": self.x_mean.tolist(), "x_scale": self.x_scale.tolist(),
+                "y_mean": self.y_mean, "y_scale": self.y_scale, "meta": self.meta}
+
+    def save(self, path) -> Path:
+        return atomic_write_json(path, self.to_dict())
+
+    @classmethod
+    def load(cls, path) -> "Surrogate":
+        try:
+            data = json.loads(Path(path).read_text(encoding="utf-8"))
+        except (OSError, json.JSONDecodeError) as exc:
+            raise InputError(f"cannot read surrogate: {exc}", file=path, expected=f"a {SCHEMA} JSON file") from exc
+        if data.get("schema") != SCHEMA:
+            raise InputError("not a capability surrogate", file=path, column="schema", expected=SCHEMA)
+        return cls(data["weights"], data["biases"], data["x_mean"], data["x_scale"], data["y_mean"], data["y_scale"],
+                   data.get("activation", "tanh"), data.get("meta"))
+
+
+def train_surrogate(table, hidden=(33, 33), holdout=0.2, seed=0, max_iter=4000):
+    """Fit the MLP on ``table`` (columns hs, current, direction_deg, max_wind); hold out a fraction of the
+    grid points (chosen at random with ``seed``) and report R², max and RMS error on them (m/s).
+
+    Returns (Surrogate, metrics dict with 'parity' = (actual, predicted) of the held-out points).
+    """
+    from sklearn.metrics import r2_score
+    from sklearn.neural_network import MLPRegressor
+
+    x = features(table["hs"].to_numpy(), table["current"].to_numpy(), table["direction_deg"].to_numpy())
+    y = table["max_wind"].to_numpy(float)
+    rng = np.random.default_rng(seed)
+    test = rng.random(len(y)) < holdout
+    x_mean, x_scale = x[~test].mean(axis=0), x[~test].std(axis=0)
+    x_scale[x_scale == 0] = 1.0
+    y_mean, y_scale = float(y[~test].mean()), float(y[~test].std() or 1.0)
+    mlp = MLPRegressor(hidden_layer_sizes=hidden, activation="tanh", solver="lbfgs", max_iter=max_iter,
+                       tol=1e-8, random_state=seed)
+    mlp.fit((x[~test] - x_mean) / x_scale, (y[~test] - y_mean) / y_scale)
+    model = Surrogate(mlp.coefs_, mlp.intercepts_, x_mean, x_scale, y_mean, y_scale, "tanh",
+                      {"hidden": list(hidden), "n_train": int((~test).sum()), "n_test": int(test.sum())})
+    pred = model.predict(table["hs"].to_numpy()[test], table["current"].to_numpy()[test], table["direction_deg"].to_numpy()[test])
+    err = pred - y[test]
+    metrics = {"hidden": list(hidden), "r2": float(r2_score(y[test], pred)), "max_error": float(np.abs(err).max()),
+               "rmse": float(np.sqrt(np.mean(err ** 2))), "n_train": int((~test).sum()), "n_test": int(test.sum()),
+               "parity": (y[test], pred)}
+    model.meta.update({k: v for k, v in metrics.items() if k != "parity"})
+    return model, metrics
