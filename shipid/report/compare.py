@@ -8,7 +8,7 @@ import numpy as np
 import pandas as pd
 
 from shipid.atomic import atomic_directory
-from shipid.report.figures import parity_figure, plt, timeseries_figure
+from shipid.report.figures import parity_figure, plt, timeseries_figure, zigzag_figure
 from shipid.report.html import HtmlReport, save_figure
 
 __all__ = ["write_comparison_report"]
@@ -118,6 +118,26 @@ def write_comparison_report(comparison, out_dir, harmonic=None, harmonic_summary
             rep.table(table, float_format="{:.5g}")
             table.to_csv(tmp / "harmonic_derivatives.csv", index=False, float_format="%.8g")
             harmonic.to_csv(tmp / "harmonic_runs.csv", index=False, float_format="%.8g")
+        # --- zigzag with the fitted models
+        if campaign.has_rudder:
+            from shipid.simulate import zigzag
+
+            rep.heading("Zigzag 10/10 with the fitted models")
+            results = {name: zigzag(fit.to_vessel(), dt=0.2) for name, fit in comparison.full_fits.items()}
+            fig = zigzag_figure(results, f"10/10 zigzag at U0 = {campaign.particulars.U0:.3g} m/s")
+            save_figure(fig, tmp / "zigzag")
+            rep.figure(fig, "simulated 10/10 zigzag (rudder rate 2.5 deg/s)")
+            plt.close(fig)
+            rows = []
+            for name, res in results.items():
+                over = res.overshoots_deg()
+                rows.append({"model": name, "diverged": res.settings["diverged"], "1st overshoot (deg)": over[0] if over else np.nan,
+                             "2nd overshoot (deg)": over[1] if len(over) > 1 else np.nan,
+                             "max roll (deg)": float(np.rad2deg(np.abs(res.signals["phi"]).max()))})
+                res.to_pandas().to_csv(tmp / f"zigzag_{name}.csv", index=False, float_format="%.6g")
+            rep.table(pd.DataFrame(rows), float_format="{:.3g}")
+            rep.text("IMO MSC.137(76) criteria for the 10/10 zigzag: first overshoot ≤ 10° when L/U < 10 s, "
+                     "≤ 20° when L/U ≥ 30 s (linear in between); second overshoot 15° more than those values.")
         # --- data notes
         rep.heading("Data")
         sources = {}

@@ -57,3 +57,22 @@ def parity_figure(measured: dict, predicted: dict, dofs, title: str, max_points:
     fig.suptitle(title, fontsize=10)
     fig.tight_layout()
     return fig
+
+
+def zigzag_figure(results: dict, title: str):
+    """Heading and rudder angle of zigzag simulations, one line per model."""
+    fig, axes = plt.subplots(2, 1, figsize=(8, 5), sharex=True)
+    for i, (name, res) in enumerate(results.items()):
+        style = _STYLE[i % 3]
+        axes[0].plot(res.t, np.rad2deg(res.signals["psi"]), label=f"{name}: heading ψ", **style)
+        axes[0].plot(res.t, np.rad2deg(res.signals["delta"]), color=style["color"], lw=0.8, alpha=0.6, label=f"{name}: rudder δ")
+        axes[1].plot(res.t, np.rad2deg(res.signals["phi"]), label=name, **style)
+    axes[0].set_ylabel("angle (deg)")
+    axes[0].legend(fontsize=8, ncol=2)
+    axes[1].set_ylabel("roll φ (deg)")
+    axes[1].set_xlabel("time (s)")
+    for ax in axes:
+        ax.grid(alpha=0.3)
+    fig.suptitle(title, fontsize=10)
+    fig.tight_layout()
+    return fig
