@@ -22,7 +22,7 @@ import pandas as pd
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from shipid.data import read_campaign, write_campaign_csv  # noqa: E402
-from shipid.data.synthetic import example_particulars, pmm_samples, standard_test_matrix, synthesize_campaign  # noqa: E402
+from shipid.synthetic import example_particulars, pmm_samples, standard_test_matrix, synthesize_campaign  # noqa: E402
 from shipid.identify import OLS, fit_model  # noqa: E402
 from shipid.identify.fit import build_design  # noqa: E402
 from shipid.models import make_model  # noqa: E402

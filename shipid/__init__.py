@@ -2,14 +2,16 @@
 
 Layers (a module imports only from layers above it in this list):
 
-    errors, atomic, units          no shipid imports
+    errors, atomic, units, kinetics   no shipid imports (kinetics: Kirchhoff's equations)
     data                           campaigns: reading, validation, prime system
     models                         term libraries (lagrangian, abkowitz); no fitted values
-    identify                       estimators, fit results, diagnostics, cross-validation
     vessel                         the exported vessel file: load/save, force evaluation
-    environment, thrusters         shared by the pipelines
+    identify, synthetic            estimators, fit results, diagnostics, cross-validation; test campaigns
+    simulate, environment,         manoeuvring simulation; environment and thrusters shared by the pipelines
+    thrusters, execute
     capability, dp, mooring        the pipelines
-    report                         figures and HTML (the only place that plots)
+    report                         figures and HTML (the only place that plots; pipelines' orchestration
+                                   modules write their report sections through it)
     cli                            the command line (thin)
 """
 from __future__ import annotations

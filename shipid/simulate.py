@@ -15,7 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 
-from shipid.models.kinetics import inertial_force, rigid_body_inertia_matrix
+from shipid.kinetics import inertial_force, rigid_body_inertia_matrix
 
 __all__ = ["SimulationResult", "zigzag", "added_mass_matrix_of"]
 
@@ -72,7 +72,7 @@ def zigzag(vessel, U=None, delta_deg: float = 10.0, psi_switch_deg: float = 10.0
     :class:`SimulationResult`; ``overshoots_deg()`` gives the overshoot angles."""
     part = vessel.particulars
     U = part.U0 if U is None else float(U)
-    duration = duration if duration is not None else 12.0 * part.L / U
+    duration = duration if duration is not None else 20.0 * part.L / U
     roll = "K" in vessel.dofs
     M_rb6 = rigid_body_inertia_matrix(part.mass, part.Ix, part.Iz, part.xG, part.zG)
     M_rb = M_rb6[np.ix_((0, 1, 3, 5), (0, 1, 3, 5))]

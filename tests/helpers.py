@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from shipid.data.synthetic import example_particulars, pmm_samples, standard_test_matrix, synthesize_campaign
+from shipid.synthetic import example_particulars, pmm_samples, standard_test_matrix, synthesize_campaign
 from shipid.models import make_model
 from shipid.models.base import Kinematics
 

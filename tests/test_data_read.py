@@ -83,7 +83,7 @@ def test_prime_campaign_is_made_dimensional(tmp_path):
 
 
 def test_inertia_is_removed_when_forces_include_it(tmp_path):
-    from shipid.models.kinetics import inertial_force, rigid_body_inertia_matrix
+    from shipid.kinetics import inertial_force, rigid_body_inertia_matrix
 
     runs, samples = _tables()
     c0 = read_campaign(write_campaign_csv(tmp_path / "a", VESSEL, runs, samples))

@@ -51,7 +51,7 @@ def test_constrained_enforces_physical_signs():
 
 
 def test_diagnostics_flag_single_speed_collinearity():
-    from shipid.data.synthetic import example_particulars, pmm_samples, standard_test_matrix, synthesize_campaign
+    from shipid.synthetic import example_particulars, pmm_samples, standard_test_matrix, synthesize_campaign
     from shipid.models import make_model
 
     from helpers import plausible_coefficients
@@ -81,7 +81,7 @@ def test_nonlinear_recovers_the_decay_constant():
 def test_harmonic_analysis_recovers_linear_derivatives():
     """A model linear in the motion: the classic in-phase / quadrature analysis of pure sway and pure
     yaw gives exactly the linear derivatives of the model (its Jacobian about straight running)."""
-    from shipid.data.synthetic import example_particulars, pmm_samples, standard_test_matrix, synthesize_campaign
+    from shipid.synthetic import example_particulars, pmm_samples, standard_test_matrix, synthesize_campaign
     from shipid.models import make_model
 
     part = example_particulars(roll=False)

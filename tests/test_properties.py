@@ -7,7 +7,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from shipid.models.kinetics import added_mass_matrix, inertial_force, rigid_body_inertia_matrix
+from shipid.kinetics import added_mass_matrix, inertial_force, rigid_body_inertia_matrix
 from shipid.units import PrimeSystem
 
 finite = st.floats(-1e3, 1e3, allow_nan=False)

@@ -169,7 +169,7 @@ def _prime_to_si(samples: pd.DataFrame, runs: pd.DataFrame, part) -> pd.DataFram
 
 
 def _remove_rigid_body_inertia(samples: pd.DataFrame, part) -> pd.DataFrame:
-    from shipid.models.kinetics import inertial_force, rigid_body_inertia_matrix
+    from shipid.kinetics import inertial_force, rigid_body_inertia_matrix
 
     M = rigid_body_inertia_matrix(part.mass, part.Ix, part.Iz, part.xG, part.zG)
     col = {c: samples[c].to_numpy() if c in samples.columns else np.zeros(len(samples))

@@ -26,7 +26,7 @@ from __future__ import annotations
 import numpy as np
 
 from shipid.models.base import ManoeuvringModel, NumpyOps, Term
-from shipid.models.kinetics import ADDED_MASS_ENTRIES, added_mass_matrix, inertial_force
+from shipid.kinetics import ADDED_MASS_ENTRIES, added_mass_matrix, inertial_force
 
 __all__ = ["LagrangianModel"]
 

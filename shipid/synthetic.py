@@ -19,7 +19,7 @@ def example_particulars(roll: bool = True) -> Particulars:
     """A model-scale container ship (about 1:40, Lpp 4.4 m) for tests."""
     return Particulars(name="synthetic container model", L=4.375, B=0.635, T=0.2125, displacement=0.3316,
                        rho=1000.0, g=9.81, mass=331.6, Ix=10.0, Iz=330.0, xG=0.0, zG=-0.04, GM=0.0075 if roll else 0.05,
-                       U0=1.1, scale=40.0, source="shipid.data.synthetic")
+                       U0=1.1, scale=40.0, source="shipid.synthetic")
 
 
 def standard_test_matrix(U0: float, roll: bool = True, rudder: bool = False, speeds=(0.8, 1.0, 1.2), L: float = 4.4) -> pd.DataFrame:
