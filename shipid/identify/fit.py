@@ -115,7 +115,10 @@ def _result(campaign, model, design, problem, estimator, theta, cov, weights) ->
         metrics[dof] = dof_metrics(measured, predicted)
         s2 = float(np.mean(residuals[dof] ** 2))
         sigma[dof] = float(np.sqrt(s2))
-        loglik += -0.5 * len(measured) * (np.log(2 * np.pi * max(s2, 1e-300)) + 1.0)
+        # likelihood of the SI residuals (Gaussian, one variance per DOF), so that AIC and BIC of
+        # models regressed in different units (SI, prime) compare on the same data
+        s2_si = float(np.mean((measured - predicted) ** 2))
+        loglik += -0.5 * len(measured) * (np.log(2 * np.pi * max(s2_si, 1e-300)) + 1.0)
     statistics = {
         "n_obs": n_obs, "n_samples": design.n_samples, "n_free": q, "n_fixed": len(pmap.fixed), "n_linked": len(pmap.links),
         "aic": float(2 * q - 2 * loglik), "bic": float(q * np.log(n_obs) - 2 * loglik),

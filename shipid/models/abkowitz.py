@@ -64,7 +64,7 @@ class AbkowitzModel(ManoeuvringModel):
         o = self.options
         T = []
         # surge
-        T += [_m("X0", "X", (), "resistance"), _m("Xu", "X", ("du",), "surge"), _m("Xuu", "X", ("du", "du"), "surge"),
+        T += [_m("X0", "X", (), "resistance"), _m("Xu", "X", ("du",), "surge", -1), _m("Xuu", "X", ("du", "du"), "surge"),
               _m("Xuuu", "X", ("du", "du", "du"), "surge"), _m("Xvv", "X", ("vp", "vp"), "hull"),
               _m("Xrr", "X", ("rp", "rp"), "hull"), _m("Xvr", "X", ("vp", "rp"), "hull")]
         if roll:
@@ -80,12 +80,12 @@ class AbkowitzModel(ManoeuvringModel):
             if o["asymmetry"]:
                 T += [_m(f"{d}0", d, (), "asymmetry"), _m(f"{d}0u", d, ("du",), "asymmetry"),
                       _m(f"{d}0uu", d, ("du", "du"), "asymmetry")]
-            T += [_m(f"{d}v", d, ("vp",), "hull"), _m(f"{d}r", d, ("rp",), "hull"),
+            T += [_m(f"{d}v", d, ("vp",), "hull", -1 if d == "Y" else 0), _m(f"{d}r", d, ("rp",), "hull", -1 if d == "N" else 0),
                   _m(f"{d}vvv", d, ("vp",) * 3, "hull"), _m(f"{d}rrr", d, ("rp",) * 3, "hull"),
                   _m(f"{d}vvr", d, ("vp", "vp", "rp"), "hull"), _m(f"{d}vrr", d, ("vp", "rp", "rp"), "hull"),
                   _m(f"{d}uv", d, ("du", "vp"), "hull"), _m(f"{d}ur", d, ("du", "rp"), "hull")]
             if roll:
-                T += [_m(f"{d}p", d, ("pp",), "roll"), _m(f"{d}phi", d, ("phi",), "roll"),
+                T += [_m(f"{d}p", d, ("pp",), "roll", -1 if d == "K" else 0), _m(f"{d}phi", d, ("phi",), "roll"),
                       _m(f"{d}vvphi", d, ("vp", "vp", "phi"), "roll"), _m(f"{d}vphiphi", d, ("vp", "phi", "phi"), "roll"),
                       _m(f"{d}rrphi", d, ("rp", "rp", "phi"), "roll"), _m(f"{d}rphiphi", d, ("rp", "phi", "phi"), "roll")]
                 if d == "K":
@@ -125,13 +125,6 @@ class AbkowitzModel(ManoeuvringModel):
     def regression_scale(self, k, particulars, ops=NumpyOps):
         q = 0.5 * particulars.rho * k.U**2 * particulars.L**2
         return {dof: (q if dof in ("X", "Y") else q * particulars.L) for dof in self.dofs}
-
-    def known_forces(self, k, particulars, ops=NumpyOps):
-        zero = 0.0 * k.u
-        out = {dof: zero for dof in self.dofs}
-        if "K" in self.dofs:
-            out["K"] = -particulars.restoring_coefficient * ops.sin(k.phi)
-        return out
 
     def _known_text(self, dof):
         return " − ρ g ∇ GM sin φ / (½ρU²L³)" if dof == "K" else ""

@@ -175,8 +175,12 @@ class ManoeuvringModel:
         return k
 
     def known_forces(self, k, particulars, ops=NumpyOps) -> dict:
-        """The part of the force that is not fitted (hydrostatic restoring), in SI."""
-        return {dof: 0.0 * k.u for dof in self.dofs}
+        """The part of the force that is not fitted, in SI: the hydrostatic restoring −ρ g ∇ GM sin φ
+        from the particulars (both models; paper sec. 3.2)."""
+        out = {dof: 0.0 * k.u for dof in self.dofs}
+        if "K" in self.dofs:
+            out["K"] = -particulars.restoring_coefficient * ops.sin(k.phi)
+        return out
 
     def default_fixed(self, particulars, kinematics=None) -> dict:
         """Coefficients held at set values unless the user frees them (name -> value).

@@ -50,7 +50,9 @@ def _added_mass_term(name: str) -> Term:
         "Nrdot": ("0", "0", "0", "ṙ"),
     }[name]
     accel = {"Xudot": "udot", "Yvdot": "vdot", "Ypdot": "pdot", "Yrdot": "rdot", "Kpdot": "pdot", "Krdot": "rdot", "Nrdot": "rdot"}[name]
-    return Term(name, ("X", "Y", "K", "N"), regressor, formulas, powers={accel: 1}, group="added mass", sign=-1)
+    # diagonal added masses are positive (derivative ≤ 0); the couplings may have either sign
+    sign = -1 if name in ("Xudot", "Yvdot", "Kpdot", "Nrdot") else 0
+    return Term(name, ("X", "Y", "K", "N"), regressor, formulas, powers={accel: 1}, group="added mass", sign=sign)
 
 
 def _t(name, dof, formula, powers, fn, group, sign=0):
@@ -125,10 +127,10 @@ class LagrangianModel(ManoeuvringModel):
                 _t(f"{d}rrv", d, "r² v", {"r": 2, "v": 1}, lambda k, o: k.r**2 * k.v, "lift and drag"),
                 _t(f"{d}vvr", d, "v² r", {"v": 2, "r": 1}, lambda k, o: k.v**2 * k.r, "lift and drag"),
                 # cross-flow drag (eqs. 18-20)
-                _t(f"{d}avv", d, "|v|v", {"v": 2}, lambda k, o: o.abs(k.v) * k.v, "cross-flow drag"),
+                _t(f"{d}avv", d, "|v|v", {"v": 2}, lambda k, o: o.abs(k.v) * k.v, "cross-flow drag", -1 if d == "Y" else 0),
                 _t(f"{d}arv", d, "|r|v", {"r": 1, "v": 1}, lambda k, o: o.abs(k.r) * k.v, "cross-flow drag"),
                 _t(f"{d}avr", d, "|v|r", {"v": 1, "r": 1}, lambda k, o: o.abs(k.v) * k.r, "cross-flow drag"),
-                _t(f"{d}arr", d, "|r|r", {"r": 2}, lambda k, o: o.abs(k.r) * k.r, "cross-flow drag"),
+                _t(f"{d}arr", d, "|r|r", {"r": 2}, lambda k, o: o.abs(k.r) * k.r, "cross-flow drag", -1 if d == "N" else 0),
             ]
         # --- roll as dihedral (eqs. 21-27)
         if roll:
@@ -178,13 +180,6 @@ class LagrangianModel(ManoeuvringModel):
     def transform(self, k, particulars, ops=NumpyOps):
         k.decay = ops.exp(-self.decay_constant(particulars) * k.U)
         return k
-
-    def known_forces(self, k, particulars, ops=NumpyOps):
-        zero = 0.0 * k.u
-        out = {dof: zero for dof in self.dofs}
-        if "K" in self.dofs:
-            out["K"] = -particulars.restoring_coefficient * ops.sin(k.phi)
-        return out
 
     def _known_text(self, dof):
         return " − ρ g ∇ GM sin φ" if dof == "K" else ""

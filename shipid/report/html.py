@@ -75,7 +75,7 @@ class HtmlReport:
     def table(self, frame: pd.DataFrame, float_format: str = "{:.4g}", index: bool = False, caption: str | None = None) -> None:
         def fmt(value):
             if isinstance(value, float):
-                return float_format.format(value)
+                return "" if value != value else float_format.format(value)
             return value
 
         shown = frame.copy()
