@@ -1,0 +1,57 @@
+"""Cross-check against the published model: the Son & Nomoto container ship itself (MSS container.m,
+as implemented by datasets/generate.py) steers a 10/10 zigzag; the Lagrangian model identified from
+the PMM campaign generated from it must steer the same zigzag."""
+from __future__ import annotations
+
+import dataclasses
+import importlib.util
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from shipid.identify import fit_model
+from shipid.models import model_for_campaign
+from shipid.simulate import zigzag, zigzag_of
+
+GENERATOR = Path(__file__).resolve().parents[1] / "datasets" / "generate.py"
+
+
+@pytest.fixture(scope="module")
+def published():
+    spec = importlib.util.spec_from_file_location("shipid_dataset_generator", GENERATOR)
+    module = importlib.util.module_from_spec(spec)
+    sys.modules[spec.name] = module  # its dataclasses look themselves up there
+    spec.loader.exec_module(module)
+    return module.ContainerShip()
+
+
+def test_identified_lagrangian_steers_like_the_published_model(container_campaign, published):
+    ship = published
+    U = ship.U0
+    n_sp = float(ship.self_propulsion_rps(U))
+
+    def truth(nu, phi, delta):
+        u, v, p, r = nu
+        return ship.mss_accelerations(np.array([u]), np.array([v]), np.array([p]), np.array([r]),
+                                      np.array([phi]), np.array([delta]), np.array([n_sp]))[0]
+
+    reference = zigzag_of(truth, U, steer=1.0, duration=600.0, dt=0.2)
+    fitted = fit_model(container_campaign, model_for_campaign("lagrangian", container_campaign)).to_vessel()
+    # the published equations have no rigid-body coupling through zG: compare like with like
+    fitted.particulars = dataclasses.replace(fitted.particulars, zG=0.0)
+    identified = zigzag(fitted, U=U, duration=600.0, dt=0.2)
+    ref_over, id_over = reference.overshoots_deg(), identified.overshoots_deg()
+    assert len(ref_over) >= 3 and len(id_over) >= 3
+    for a, b in zip(ref_over[:3], id_over[:3]):
+        assert abs(a - b) < 1.0, (ref_over, id_over)
+    # the heading cycles coincide at first; the identified model then reverses a little later each
+    # cycle (it holds the approach thrust, the published model a fixed propeller rate whose thrust
+    # rises as the ship slows), so only the first two reversals are held to 5 % and 10 %
+
+    def reversals(result):
+        return result.t[1:][np.diff(result.signals["turning"]) != 0]
+
+    t_ref, t_id = reversals(reference)[:2], reversals(identified)[:2]
+    assert abs(t_id[0] - t_ref[0]) <= 0.05 * t_ref[0] and abs(t_id[1] - t_ref[1]) <= 0.10 * t_ref[1], (t_ref, t_id)
