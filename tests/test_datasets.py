@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import numpy as np
+import pytest
 
 from shipid.identify.validate import compare_models
 from shipid.models import model_for_campaign
@@ -40,3 +41,16 @@ def test_abkowitz_recovers_published_mariner_derivatives(mariner_campaign):
         fitted = result.coefficients[name].value
         assert abs(fitted - value) <= 0.05 * abs(value), (name, fitted, value)
     assert np.isfinite(result.diagnostics["condition_number"])
+
+
+def test_lagrangian_recovers_published_added_masses(container_campaign):
+    """The linked added-mass coefficients (acceleration and Coriolis regressors fitted as one set)
+    come back as Son & Nomoto's published added masses, in the prime system."""
+    from shipid.identify import fit_model
+
+    model = model_for_campaign("lagrangian", container_campaign)
+    table = fit_model(container_campaign, model).coefficient_table().set_index("name")
+    my, ly, alphay, Jx, Jz = 0.007049, 0.0313, 0.05, 0.0000034, 0.000419
+    published = {"Yvdot": -my, "Yrdot": -my * alphay, "Ypdot": my * ly, "Kpdot": -Jx, "Nrdot": -Jz}
+    for name, value in published.items():
+        assert table.loc[name, "prime_at_U0"] == pytest.approx(value, rel=0.03), name

@@ -60,11 +60,14 @@ class FitResult:
         return {n: c.value for n, c in self.coefficients.items()}
 
     def coefficient_table(self) -> pd.DataFrame:
+        """One row per coefficient: value (SI, or prime for a prime model), its prime value at U0,
+        standard error, 95 % interval, unit, status, group and VIF."""
         rows = []
         for c in self.coefficients.values():
             lo, hi = c.ci95 if c.ci95 else (np.nan, np.nan)
             rel = abs(c.stderr / c.value) * 100 if c.stderr and c.value else np.nan
-            rows.append({"name": c.name, "value": c.value, "stderr": c.stderr if c.stderr is not None else np.nan,
+            prime = c.value * self.model.prime_factor(self.model.term(c.name), self.particulars)
+            rows.append({"name": c.name, "value": c.value, "prime_at_U0": prime, "stderr": c.stderr if c.stderr is not None else np.nan,
                          "ci95_low": lo, "ci95_high": hi, "rel_stderr_%": rel, "unit": c.unit, "status": c.status,
                          "group": c.group, "vif": c.vif if c.vif is not None else np.nan})
         return pd.DataFrame(rows)

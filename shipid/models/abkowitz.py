@@ -133,5 +133,8 @@ class AbkowitzModel(ManoeuvringModel):
         """Söding's estimate in the prime system: X_u̇' = X_u̇ / (½ρL³)."""
         return super().surge_added_mass_estimate(particulars) / (0.5 * particulars.rho * particulars.L**3)
 
+    def prime_factor(self, term, particulars, U=None) -> float:
+        return 1.0  # the coefficients are prime already
+
     def _unit_of(self, term):
         return "- (prime)"

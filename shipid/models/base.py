@@ -219,6 +219,24 @@ class ManoeuvringModel:
     def _unit_of(self, term: Term) -> str:
         return coefficient_unit(term.dofs[0], term.powers)
 
+    def prime_factor(self, term: Term, particulars, U: float | None = None) -> float:
+        """Factor turning the coefficient of ``term`` into its prime (SNAME) value at speed U
+        (default U0): the regressor's scale over the force scale of its equation."""
+        U = particulars.U0 if U is None else float(U)
+        L, rho = particulars.L, particulars.rho
+        scales = {"u": U, "v": U, "U": U, "p": U / L, "r": U / L, "phi": 1.0, "delta": 1.0, "1": 1.0,
+                  "udot": U**2 / L, "vdot": U**2 / L, "pdot": U**2 / L**2, "rdot": U**2 / L**2,
+                  "thrust": 0.5 * rho * U**2 * L**2}
+        regressor = 1.0
+        for var, power in term.powers.items():
+            regressor *= scales[var] ** power
+        dof = term.dofs[0]
+        force = 0.5 * rho * U**2 * L ** (2 if DOF_KIND[dof] == "force" else 3)
+        if term.group == "added mass" and term.name[0] != dof:
+            # a linked added mass is named after its acceleration equation (Yrdot: Y row, r column)
+            force = 0.5 * rho * U**2 * L ** (2 if term.name[0] in "XY" else 3)
+        return regressor / force
+
     def design(self, k: Kinematics, particulars, forces: dict | None = None, runs=None) -> Design:
         """Regressor blocks for kinematics ``k``; ``forces`` (SI, per dof) gives the targets."""
         z = self.transform(k, particulars)
