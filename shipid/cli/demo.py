@@ -55,14 +55,17 @@ def run(args) -> int:
             r2 = ", ".join(f"{d} {m['r2']:.4f}" for d, m in comparison.heldout_metrics[kind].items())
             print(f"  held-out ({comparison.scheme}) {kind:10s}: R² {r2}")
         reports.append(path)
-    pipelines = sorted(Path(args.pipelines).glob("*.toml")) if Path(args.pipelines).is_dir() else []
-    if pipelines:
-        from shipid.cli.run import run as run_pipeline
+    from shipid.cli.run import load_pipeline, run as run_pipeline, study_runners
 
+    candidates = sorted(Path(args.pipelines).glob("*.toml")) if Path(args.pipelines).is_dir() else []
+    # thruster layouts and scenario data live beside the pipeline definitions: run only the latter
+    pipelines = [p for p in candidates if set(load_pipeline(p)) & set(study_runners())]
+    if pipelines:
         for pipeline in pipelines:
+            print(f"running pipeline {pipeline} ...", flush=True)
             ns = type("Args", (), {"pipeline": str(pipeline), "output": str(out / pipeline.stem)})
             run_pipeline(ns)
     print()
-    for path in reports:
+    for path in reports + sorted(p for p in out.rglob("report.html") if p not in reports):
         print(f"report: {path.resolve()}")
     return 0

@@ -20,20 +20,8 @@ def register(sub):
     p.set_defaults(func=run)
 
 
-def run(args) -> int:
-    import tomllib
-    from pathlib import Path
-
-    from shipid.errors import PipelineError
-
-    path = Path(args.pipeline)
-    if not path.is_file():
-        raise PipelineError("no such file", file=path, expected="a pipeline TOML file")
-    try:
-        config = tomllib.loads(path.read_text(encoding="utf-8"))
-    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
-        raise PipelineError(f"not valid TOML: {exc}", file=path, expected="a TOML pipeline definition") from None
-    out = Path(args.output) if args.output else Path("out") / path.stem
+def study_runners() -> dict:
+    """Section name -> runner(config, base_dir, out_dir) of the pipelines that are installed."""
     runners = {}
     try:
         from shipid.capability.pipeline import run_pipeline as run_capability
@@ -41,6 +29,31 @@ def run(args) -> int:
         runners["capability"] = run_capability
     except ImportError:
         pass
+    return runners
+
+
+def load_pipeline(path):
+    import tomllib
+
+    from shipid.errors import PipelineError
+
+    if not path.is_file():
+        raise PipelineError("no such file", file=path, expected="a pipeline TOML file")
+    try:
+        return tomllib.loads(path.read_text(encoding="utf-8"))
+    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
+        raise PipelineError(f"not valid TOML: {exc}", file=path, expected="a TOML pipeline definition") from None
+
+
+def run(args) -> int:
+    from pathlib import Path
+
+    from shipid.errors import PipelineError
+
+    path = Path(args.pipeline)
+    config = load_pipeline(path)
+    out = Path(args.output) if args.output else Path("out") / path.stem
+    runners = study_runners()
     studies = [key for key in config if key in runners]
     if not studies:
         raise PipelineError("no study section the installed pipelines know", file=path,

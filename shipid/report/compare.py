@@ -148,6 +148,10 @@ def write_comparison_report(comparison, out_dir, harmonic=None, harmonic_summary
         rep.text(f"Campaign: {campaign.source} (SHA-256 {campaign.content_hash[:16]}…).")
         metrics = comparison.to_json()
         metrics["campaign"] = {"name": campaign.particulars.name, "source": campaign.source, "content_hash": campaign.content_hash}
+        from shipid import __version__
+
+        metrics["shipid_version"] = __version__
+        metrics["estimators"] = {name: fit.settings["estimator"] for name, fit in comparison.full_fits.items()}
         (tmp / "metrics.json").write_text(json.dumps(metrics, indent=1, default=float) + "\n")
         rep.write(tmp / "report.html")
     return out_dir / "report.html"
