@@ -52,6 +52,12 @@ def main():
         aset.limit(-c, -w, -d)
     kern = (time.perf_counter() - t0) / 5 / len(theta)
     print(f"limit kernel: {1e6 * kern:.1f} us per heading ({len(aset.combos)} piece combinations, {aset.n_facets} facets)")
+    tau = -env.loads_at(theta, 0.5, np.full(len(theta), 10.0))
+    t0 = time.perf_counter()
+    for _ in range(20):
+        aset.contains(tau)
+    feas = (time.perf_counter() - t0) / 20 / len(theta)
+    print(f"feasibility check (facet form, vectorised over 360 loads): {1e6 * feas:.1f} us per load")
     sub = theta[::30]
     t0 = time.perf_counter()
     n_lp = 0
@@ -76,4 +82,7 @@ def main():
 
 
 if __name__ == "__main__":
-    main()
+    from shipid.execute import single_threaded_blas
+
+    with single_threaded_blas():          # "on one core": no BLAS thread pool either
+        main()

@@ -21,7 +21,24 @@ from typing import Callable, Iterable
 
 from shipid.atomic import atomic_write_json
 
-__all__ = ["run_tasks", "task_key"]
+__all__ = ["run_tasks", "task_key", "single_threaded_blas"]
+
+
+def single_threaded_blas():
+    """Context manager: BLAS/OpenMP pools limited to one thread (no-op without threadpoolctl).
+
+    The capability kernels multiply matrices of a few thousand rows by 3–5 columns and the surrogate is a
+    33×33 network: there the thread hand-offs of a multi-threaded BLAS cost more than they save (measured
+    on 2 cores: the DNV L1 membership tests 8× slower, the MLP training 6–10× slower), and sweeps already
+    run one case per worker.
+    """
+    import contextlib
+
+    try:
+        from threadpoolctl import threadpool_limits
+    except ImportError:  # pragma: no cover - threadpoolctl comes with scikit-learn
+        return contextlib.nullcontext()
+    return threadpool_limits(1)
 
 
 def task_key(payload) -> str:

@@ -31,6 +31,9 @@ def plausible_coefficients(model, particulars, samples, seed=0, magnitude=1.0):
 def make_synthetic(kind, roll=True, rudder=True, noise=0.0, seed=0, rate=10.0, speeds=(0.8, 1.0, 1.2), **options):
     part = example_particulars(roll)
     dofs = ("X", "Y", "K", "N") if roll else ("X", "Y", "N")
+    if kind == "lagrangian":
+        # the recovery campaigns carry a known, set low-speed drag (−m/T): "match" would re-derive it
+        options.setdefault("low_speed", "set")
     model = make_model(kind, dofs, rudder=rudder, **options)
     runs = standard_test_matrix(part.U0, roll=roll, rudder=rudder, L=part.L, speeds=speeds)
     samples = pmm_samples(runs, rate=rate)

@@ -54,39 +54,92 @@ def solve_polynomial(layout, case, method, paths, tol=0.01, v_max=60.0, n_seg=12
     return shapes, aset, v_in.reshape(shape), v_out.reshape(shape), combo.reshape(shape)
 
 
-def solve_scan(aset, demand, m, tol=0.01, v_max=60.0, dv=0.5, outer=False):
-    """First wind speed where ``demand(V) -> (tau (M, 3), beta (M, T))`` is no longer deliverable.
+def solve_scan(aset, demand, theta, tol=0.01, v_max=60.0, dv=0.5, outer=False, block=24):
+    """First wind speed where ``demand(V, θ) -> (tau (M, 3), beta (M, T) or None)`` is no longer deliverable.
 
-    Scans V on a ``dv`` grid (vectorised over the M headings), then bisects the failing step to ``tol``.
-    Returns V (M,) in m/s (−1 if not even V = 0 holds, ``v_max`` if never limited).
+    For paths that are not polynomial in V² (DNV Level 1: Hs, Tp and current interpolated in Table 2-1,
+    period-dependent drift, ventilation losses).  The headings × a ``dv`` grid of wind speeds are checked
+    in a few batched membership tests (``block`` speeds at a time, stopping once every heading has failed),
+    then the failing step is closed by safeguarded regula falsi (Illinois) on the continuous margin of the
+    union of pieces, to ``tol``/10 — the same first exit as a bisection, in a handful of evaluations.
+    Returns V (M,) in m/s: the feasible end of the final bracket (−1 if not even V = 0 holds, ``v_max`` if
+    never limited).
     """
+    theta = np.asarray(theta, float)
+    m = len(theta)
     grid = np.arange(0.0, v_max + 1e-9, dv)
-    ok_prev = None
+    tol_in = 1e-9 * aset.scale
+
+    def margin(v, th):
+        tau, beta = demand(v, th)
+        return aset.margin(tau, beta, outer=outer) - tol_in
+
     lo = np.full(m, np.nan)
     hi = np.full(m, np.nan)
-    for k, v in enumerate(grid):
-        tau, beta = demand(np.full(m, v))
-        ok = aset.contains(tau, beta, outer=outer)
-        if k == 0:
-            lo = np.where(ok, 0.0, -1.0)
-            hi = np.where(ok, np.nan, -1.0)
-        else:
-            newly = ok_prev & ~ok & np.isnan(hi)
-            hi = np.where(newly, v, hi)
-            lo = np.where(newly, grid[k - 1], lo)
-        ok_prev = ok & np.isnan(hi) if k else ok
-        if not np.isnan(hi).any():
+    g_lo = np.zeros(m)
+    g_hi = np.zeros(m)
+    prev_ok = None
+    for start in range(0, len(grid), block):
+        todo = np.flatnonzero(np.isnan(hi))
+        if todo.size == 0:
             break
+        speeds = grid[start:start + block]
+        vv = np.repeat(speeds[None, :], todo.size, axis=0)                   # (todo, B)
+        tt = np.repeat(theta[todo, None], speeds.size, axis=1)
+        g = margin(vv.ravel(), tt.ravel()).reshape(todo.size, speeds.size)
+        ok = g <= 0.0
+        if start == 0:
+            bad0 = ~ok[:, 0]
+            lo[todo[bad0]] = -1.0
+            hi[todo[bad0]] = -1.0
+            prev_ok = np.zeros(m, bool)
+            prev_g = np.zeros(m)
+            prev_ok[todo] = ok[:, 0]
+            prev_g[todo] = g[:, 0]
+        # first failing grid speed in this block, for headings that held at the previous one
+        fail = ~ok
+        first = np.where(fail.any(axis=1), fail.argmax(axis=1), -1)
+        for r, k in enumerate(todo):
+            if not np.isnan(hi[k]):
+                continue
+            j = first[r]
+            if j < 0:
+                prev_g[k] = g[r, -1]
+                continue
+            if start + j == 0:
+                continue
+            lo[k] = grid[start + j - 1]
+            hi[k] = grid[start + j]
+            g_lo[k] = g[r, j - 1] if j > 0 else prev_g[k]
+            g_hi[k] = g[r, j]
+            # every speed below held: the walk only ever needs the first failing step
+        prev_g[todo] = g[:, -1]
     never = np.isnan(hi)
-    lo = np.where(never, v_max, lo)
-    hi = np.where(never, v_max, hi)
-    todo = (hi > lo) & (lo >= 0)
-    while todo.any() and (hi - lo)[todo].max() > tol:
-        mid = 0.5 * (lo + hi)
-        tau, beta = demand(mid)
-        ok = aset.contains(tau, beta, outer=outer)
-        lo = np.where(todo & ok, mid, lo)
-        hi = np.where(todo & ~ok, mid, hi)
+    lo[never] = v_max
+    hi[never] = v_max
+    active = (hi > lo) & (lo >= 0)
+    side = np.zeros(m, int)                                                   # Illinois: which end stayed
+    for _ in range(60):
+        idx = np.flatnonzero(active & (hi - lo > 0.1 * tol))
+        if idx.size == 0:
+            break
+        a, b, fa, fb = lo[idx], hi[idx], g_lo[idx], g_hi[idx]
+        with np.errstate(divide="ignore", invalid="ignore"):
+            x = b - fb * (b - a) / (fb - fa)
+        width = b - a
+        unsafe = ~np.isfinite(x) | (x <= a + 0.01 * width) | (x >= b - 0.01 * width)
+        x = np.where(unsafe, 0.5 * (a + b), x)
+        gx = margin(x, theta[idx])
+        ok = gx <= 0.0
+        # update the bracket; halve the function value at an end that is kept twice (Illinois)
+        keep_hi = ok
+        lo[idx[ok]], g_lo[idx[ok]] = x[ok], gx[ok]
+        hi[idx[~ok]], g_hi[idx[~ok]] = x[~ok], gx[~ok]
+        s_new = np.where(keep_hi, 1, -1)
+        again = side[idx] == s_new
+        g_hi[idx[again & keep_hi]] *= 0.5
+        g_lo[idx[again & ~keep_hi]] *= 0.5
+        side[idx] = s_new
     return lo
 
 

@@ -101,7 +101,7 @@ class Environment:
 
 def build_environment(hull: HullData, *, vessel=None, wind="dnv", current="model", drift="paper",
                       waves="wind-sea", tp=None, dynamic_factor=1.0, wave_offset_deg=0.0,
-                      current_offset_deg=0.0, g=9.81) -> Environment:
+                      current_offset_deg=0.0, g=9.81, vessel_file=None) -> Environment:
     """Assemble the load models by name.
 
     wind: 'dnv' | 'blocks' | 'coefficients'; current: 'model' (the vessel file's hydrodynamic model) |
@@ -113,8 +113,9 @@ def build_environment(hull: HullData, *, vessel=None, wind="dnv", current="model
     wind_model = winds[wind].from_hull(hull)
     if current == "model":
         if vessel is None:
-            raise InputError("current = 'model' needs a vessel file", column="current", expected="a vessel or current = 'dnv'")
-        current_model = ModelCurrent(vessel)
+            raise InputError("current_model = 'model' needs a vessel file", column="current_model",
+                             expected="a vessel file, or current_model = 'dnv' (--current-model dnv)")
+        current_model = ModelCurrent(vessel, source=vessel_file)
     elif current == "dnv":
         current_model = DnvCurrent.from_hull(hull)
     elif current == "coefficients":

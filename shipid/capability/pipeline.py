@@ -66,7 +66,8 @@ def _study(opts, method, layout, vessel, hull, waves_override=None):
                                 drift=opts.get("drift", "paper"), waves=waves_override if waves_override is not None else opts.get("waves", "wind-sea"),
                                 tp=opts.get("tp"), dynamic_factor=float(opts.get("dynamic_factor", 1.0)),
                                 wave_offset_deg=float(opts.get("wave_offset_deg", 0.0)),
-                                current_offset_deg=float(opts.get("current_offset_deg", 0.0)), g=g)
+                                current_offset_deg=float(opts.get("current_offset_deg", 0.0)), g=g,
+                                vessel_file=opts.get("vessel"))
     else:
         raise InputError(f"unknown method '{method}'", column="method", expected="cppp | dnv-l1")
     currents = tuple(float(c) for c in opts.get("currents", (0.0, 0.5, 1.0)))

@@ -9,12 +9,15 @@ numpy in microseconds.
 from __future__ import annotations
 
 import json
+import time
+import warnings
 from pathlib import Path
 
 import numpy as np
 
 from shipid.atomic import atomic_write_json
 from shipid.errors import InputError
+from shipid.execute import single_threaded_blas
 
 __all__ = ["Surrogate", "train_surrogate", "features", "SCHEMA"]
 
@@ -73,6 +76,7 @@ def train_surrogate(table, hidden=(33, 33), holdout=0.2, seed=0, max_iter=4000):
 
     Returns (Surrogate, metrics dict with 'parity' = (actual, predicted) of the held-out points).
     """
+    from sklearn.exceptions import ConvergenceWarning
     from sklearn.metrics import r2_score
     from sklearn.neural_network import MLPRegressor
 
@@ -85,13 +89,26 @@ def train_surrogate(table, hidden=(33, 33), holdout=0.2, seed=0, max_iter=4000):
     y_mean, y_scale = float(y[~test].mean()), float(y[~test].std() or 1.0)
     mlp = MLPRegressor(hidden_layer_sizes=hidden, activation="tanh", solver="lbfgs", max_iter=max_iter,
                        tol=1e-8, random_state=seed)
-    mlp.fit((x[~test] - x_mean) / x_scale, (y[~test] - y_mean) / y_scale)
+    t0 = time.perf_counter()
+    # Single-threaded BLAS: for a 33×33 network on a few thousand points the thread hand-offs cost more
+    # than they save (measured: 4000 L-BFGS iterations in ~10 s instead of 60–100 s on 2 cores).  Running
+    # out of iterations is normal for this fit (the held-out metrics below are what count): the
+    # ConvergenceWarning is recorded in the metrics instead of being printed at the user.
+    with warnings.catch_warnings(record=True) as caught, single_threaded_blas():
+        warnings.simplefilter("always", ConvergenceWarning)
+        mlp.fit((x[~test] - x_mean) / x_scale, (y[~test] - y_mean) / y_scale)
+    seconds = time.perf_counter() - t0
+    converged = not any(issubclass(w.category, ConvergenceWarning) for w in caught)
+    for w in caught:
+        if not issubclass(w.category, ConvergenceWarning):
+            warnings.warn_explicit(w.message, w.category, w.filename, w.lineno)
     model = Surrogate(mlp.coefs_, mlp.intercepts_, x_mean, x_scale, y_mean, y_scale, "tanh",
                       {"hidden": list(hidden), "n_train": int((~test).sum()), "n_test": int(test.sum())})
     pred = model.predict(table["hs"].to_numpy()[test], table["current"].to_numpy()[test], table["direction_deg"].to_numpy()[test])
     err = pred - y[test]
     metrics = {"hidden": list(hidden), "r2": float(r2_score(y[test], pred)), "max_error": float(np.abs(err).max()),
                "rmse": float(np.sqrt(np.mean(err ** 2))), "n_train": int((~test).sum()), "n_test": int(test.sum()),
+               "n_iter": int(mlp.n_iter_), "converged": bool(converged), "train_seconds": round(seconds, 3),
                "parity": (y[test], pred)}
     model.meta.update({k: v for k, v in metrics.items() if k != "parity"})
     return model, metrics

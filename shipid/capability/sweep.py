@@ -13,7 +13,7 @@ import pandas as pd
 
 from shipid.capability import dnv_l1
 from shipid.capability.limits import limiting_details, solve_polynomial, solve_scan
-from shipid.execute import run_tasks, task_key
+from shipid.execute import run_tasks, single_threaded_blas, task_key
 from shipid.thrusters.attainable import AttainableSet
 from shipid.thrusters.cases import Case, case_shapes, failure_cases
 
@@ -109,6 +109,11 @@ def _components(study, theta, vc, speed):
 
 def run_case(task: dict) -> dict:
     """Compute one thruster case over all headings (and currents): the unit of work of a sweep."""
+    with single_threaded_blas():
+        return _run_case(task)
+
+
+def _run_case(task: dict) -> dict:
     study: CapabilityStudy = task["study"]
     case: Case = task["case"]
     theta_deg = study.directions()
@@ -124,10 +129,10 @@ def run_case(task: dict) -> dict:
             aset = AttainableSet(shapes)
             v_in, v_out = [], []
             for vc in study.currents:
-                def demand(v, vc=vc):
-                    return -env.loads_at(theta, vc, v), None
-                v_in.append(solve_scan(aset, demand, len(theta), study.tol, study.v_max))
-                v_out.append(solve_scan(aset, demand, len(theta), study.tol, study.v_max, outer=True))
+                def demand(v, th, vc=vc):
+                    return -env.loads_at(th, vc, v), None
+                v_in.append(solve_scan(aset, demand, theta, study.tol, study.v_max))
+                v_out.append(solve_scan(aset, demand, theta, study.tol, study.v_max, outer=True))
             v_in, v_out = np.array(v_in), np.array(v_out)
             combos = None
         for i, vc in enumerate(study.currents):
@@ -146,8 +151,8 @@ def run_case(task: dict) -> dict:
             beta = dnv_l1.ventilation_beta(study.layout, names, study.length, hs, tp, th)
             return -dnv_l1.DYNAMIC_FACTOR * load, beta
 
-        v_in = solve_scan(aset, demand, len(theta), study.tol, study.v_max)
-        v_out = solve_scan(aset, demand, len(theta), study.tol, study.v_max, outer=True)
+        v_in = solve_scan(aset, demand, theta, study.tol, study.v_max)
+        v_out = solve_scan(aset, demand, theta, study.tol, study.v_max, outer=True)
         # DP numbers: the table rows themselves, each lower number balancing too
         table = dnv_l1.TABLE_2_1
         ok_all = np.ones(len(theta), bool)

@@ -54,8 +54,9 @@ def add_model_options(parser):
     parser.add_argument("--fix", action="append", metavar="NAME=VALUE", help="hold a coefficient at a value (SI, or prime for abkowitz)")
     parser.add_argument("--link", action="append", metavar="NAME=[F*]TARGET", help="link a coefficient to another")
     parser.add_argument("--no-heel", action="store_true", help="lagrangian: leave out the heeled-hull terms (paper terms only)")
-    parser.add_argument("--low-speed", choices=["set", "fit"], default="set",
-                        help="lagrangian: set the low-speed drag from the particulars (default) or fit it")
+    parser.add_argument("--low-speed", choices=["match", "set", "fit"], default="match",
+                        help="lagrangian low-speed drag: match it to the fitted drag at 0.1·U0 (default), set it from "
+                             "time constants, or fit it (needs slow runs; with --estimator nonlinear also its decay)")
     parser.add_argument("--asymmetry", action="store_true", help="abkowitz: add propeller-asymmetry terms Y0, Y0u, ...")
 
 

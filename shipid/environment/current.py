@@ -34,13 +34,17 @@ class ModelCurrent:
     U → 0 are extrapolation, not physics.  Use ``DnvCurrent`` (``current = "dnv"``) for those.
     """
 
-    def __init__(self, vessel):
+    def __init__(self, vessel, source=None):
         if not getattr(vessel, "valid_at_low_speed", False):
             kind = getattr(vessel, "model_kind", "this")
             raise InputError(
-                f"the {kind} model of this vessel file is not valid at low speed, so it cannot give current loads",
-                column="current",
-                expected="current = 'dnv' (DNV-ST-0111 Level 1 empirical current formula) or a model valid at U → 0",
+                f"the {kind} model of this vessel file is not valid at low speed (an expansion about the service "
+                "speed U0), so it cannot give current loads at station-keeping speeds",
+                file=source,
+                column="current_model",
+                expected="the DNV-ST-0111 Level 1 empirical current formula (--current-model dnv, or "
+                         "current_model = \"dnv\" in the pipeline), or a vessel file whose model is valid at U → 0 "
+                         "(e.g. the lagrangian one)",
             )
         self.vessel = vessel
         dofs = tuple(getattr(vessel, "dofs", ("X", "Y", "N")))

@@ -59,6 +59,18 @@ def fit_model(campaign, model, estimator=None, *, fixed=None, links=None, reweig
     else:
         estimator.fit(problem)
     theta = problem.theta(estimator.coef_)
+    matched = model.matched_fixed(dict(zip(model.names, theta)), part) if hasattr(model, "matched_fixed") else {}
+    matched = {n: v for n, v in matched.items() if n not in (fixed or {})}
+    if matched:
+        # coefficients set from the fitted ones (the low-speed drag): fix them and solve once more
+        all_fixed.update(matched)
+        pmap = ParameterMap.build(model.names, all_fixed, links)
+        problem = LinearProblem(design, pmap, weights)
+        if isinstance(estimator, ConstrainedLS):
+            estimator.fit(problem, terms=model.terms)
+        else:
+            estimator.fit(problem)
+        theta = problem.theta(estimator.coef_)
     cov = problem.covariance_theta(estimator.cov_)
     result = _result(campaign, model, design, problem, estimator, theta, cov, weights)
     if unexcited:
@@ -69,8 +81,16 @@ def fit_model(campaign, model, estimator=None, *, fixed=None, links=None, reweig
         result.diagnostics["notes"] = ["set, not fitted: " + ", ".join(
             f"{n} = {result.coefficients[n].value:.4g} {result.coefficients[n].unit}" for n in set_by_model)
             + (" (Xudot: Söding's estimate, the campaign has no surge acceleration)" if "Xudot" in set_by_model else "")
-            + (" (low-speed drag: −m/T from the particulars)" if "Xlin" in set_by_model else "")]
+            + (_low_speed_note(model) if "Xlin" in set_by_model else "")]
     return result
+
+
+def _low_speed_note(model) -> str:
+    how = model.options.get("low_speed")
+    if how == "match":
+        return (f" (low-speed drag: matched to the fitted drag at {model.options['transition']:g}·U0 and continued "
+                "linearly to U = 0, fading as e^(−aU) above)")
+    return " (low-speed drag: −m/T from the particulars' time constants)"
 
 
 def _unexcited(design) -> list:

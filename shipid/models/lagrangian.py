@@ -67,11 +67,17 @@ class LagrangianModel(ManoeuvringModel):
     dofs : ("X","Y","K","N") or ("X","Y","N") (then roll terms and roll added masses are left out).
     rudder, thrust : include rudder / propeller-thrust terms (set from the campaign when None).
     heel : include the heeled-hull terms (4 DOF only).
-    low_speed : "set" (coefficients set from the particulars, X_lin = −m/T_u ...) or "fit".
+    low_speed : how the low-speed linear drag is obtained, since forward-speed PMM runs hardly see it:
+        "match" (default) — set after the fit so that at the transition speed U_t = ``transition``·U0
+        the linear term alone equals the identified drag of the model there (surge |u|u … at u = U_t,
+        sway at v = U_t, yaw at r = 2U_t/L, with zero forward speed), i.e. the model's own drag
+        continued linearly to U = 0; "set" — from time constants, X_lin = −m/T_u, Y_lin = −m/T_v,
+        N_lin = −I_z/T_r; "fit" — fitted (needs slow runs), with the decay constant by NonlinearLS.
     decay : the decay constant a (s/m) of the low-speed drag; None: 2 ln(100)/U0, so that 1 % is left at
         half the nominal speed and the set term does not bias the forward-speed fit (at 1 m/s in DP it
         still gives most of its value).
     time_constants : (T_u, T_v, T_r) in s for ``low_speed="set"``.
+    transition : U_t / U0 for ``low_speed="match"``.
     dihedral_x : "vvphiphi" (the derivation's v²φ²), "uvphiphi" (eq. 29 as printed) or "both".
     """
 
@@ -80,15 +86,16 @@ class LagrangianModel(ManoeuvringModel):
 
     def _check_options(self, options):
         opts = {
-            "rudder": False, "thrust": False, "heel": True, "low_speed": "set", "decay": None,
-            "time_constants": [120.0, 120.0, 60.0], "dihedral_x": "vvphiphi",
+            "rudder": False, "thrust": False, "heel": True, "low_speed": "match", "decay": None,
+            "time_constants": [120.0, 120.0, 60.0], "dihedral_x": "vvphiphi", "transition": 0.1,
         }
         unknown = set(options) - set(opts)
         if unknown:
             raise TypeError(f"unknown option(s) for the lagrangian model: {sorted(unknown)}")
         opts.update({k: v for k, v in options.items() if v is not None or k == "decay"})
-        if opts["low_speed"] not in ("set", "fit"):
-            raise ValueError("low_speed must be 'set' or 'fit'")
+        if opts["low_speed"] not in ("match", "set", "fit"):
+            raise ValueError("low_speed must be 'match', 'set' or 'fit'")
+        opts["transition"] = float(opts["transition"])
         if opts["dihedral_x"] not in ("vvphiphi", "uvphiphi", "both"):
             raise ValueError("dihedral_x must be 'vvphiphi', 'uvphiphi' or 'both'")
         opts["time_constants"] = [float(x) for x in opts["time_constants"]]
@@ -190,7 +197,27 @@ class LagrangianModel(ManoeuvringModel):
             Tu, Tv, Tr = self.options["time_constants"]
             Iz_origin = particulars.Iz + particulars.mass * particulars.xG**2
             fixed.update({"Xlin": -particulars.mass / Tu, "Ylin": -particulars.mass / Tv, "Nlin": -Iz_origin / Tr})
+        elif self.options["low_speed"] == "match":
+            fixed.update({"Xlin": 0.0, "Ylin": 0.0, "Nlin": 0.0})  # placeholders until matched_fixed
         return fixed
+
+    def matched_fixed(self, values: dict, particulars) -> dict:
+        """The low-speed drag of ``low_speed="match"``: at the transition speed the linear term equals
+        the fitted model's drag (never anti-damping: a model whose drag there has the wrong sign
+        gets no linear term)."""
+        if self.options["low_speed"] != "match":
+            return {}
+        from shipid.models.base import Kinematics
+
+        Ut = self.options["transition"] * particulars.U0
+        a = self.decay_constant(particulars)
+        theta = dict(values, Xlin=0.0, Ylin=0.0, Nlin=0.0)
+        rt = 2.0 * Ut / particulars.L
+        surge = self.forces(theta, Kinematics(u=np.array([Ut])), particulars)["X"][0]
+        sway = self.forces(theta, Kinematics(v=np.array([Ut])), particulars)["Y"][0]
+        yaw = self.forces(theta, Kinematics(r=np.array([rt])), particulars)["N"][0]
+        grow = np.exp(a * Ut)  # undo the fade at U_t (yaw at zero speed does not fade)
+        return {"Xlin": min(surge, 0.0) / Ut * grow, "Ylin": min(sway, 0.0) / Ut * grow, "Nlin": min(yaw, 0.0) / rt}
 
     def _unit_of(self, term):
         if term.group == "added mass":

@@ -8,15 +8,31 @@ import numpy as np
 
 from shipid.report.html import HtmlReport, save_figure
 
-__all__ = ["polar_figure", "dp_number_figure", "parity_figure", "write_figures", "add_section"]
+__all__ = ["polar_figure", "dp_number_figure", "parity_figure", "write_figures", "add_section", "conditions_text"]
+
+
+_COMPASS = {0: "0°\nhead-on", 90: "90°\nstbd beam", 180: "astern\n180°", 270: "port beam\n270°"}
 
 
 def _polar_axes(fig):
     ax = fig.add_subplot(111, projection="polar")
     ax.set_theta_zero_location("N")     # head-on at the top
     ax.set_theta_direction(-1)          # clockwise: 90° = from starboard
-    ax.set_thetagrids(range(0, 360, 30))
+    angles = list(range(0, 360, 30))
+    ax.set_thetagrids(angles, [_COMPASS.get(a, f"{a}°") for a in angles], fontsize=8)
     return ax
+
+
+def _radial_units(ax, unit):
+    """Tick labels that carry their unit, on a white box so that curves do not hide them."""
+    from matplotlib.ticker import FuncFormatter
+
+    ax.yaxis.set_major_formatter(FuncFormatter(lambda v, _: f"{v:g} {unit}" if v > 0 else ""))
+    ax.set_rlabel_position(112.5)
+    ax.yaxis.set_zorder(10)             # tick labels above the curves
+    for label in ax.get_yticklabels():
+        label.set_fontsize(7)
+        label.set_bbox({"facecolor": "white", "edgecolor": "none", "alpha": 0.8, "pad": 0.5})
 
 
 def _closed(deg, val):
@@ -24,51 +40,90 @@ def _closed(deg, val):
     return th, np.append(val, val[0])
 
 
-def polar_figure(cap, by="current", case="intact", title=""):
+def _case_style(key, kind):
+    """Intact thick and on top; redundancy-group failures (DNV's WCSF candidates) solid; single thrusters dashed."""
+    if key == "intact":
+        return {"lw": 2.6, "color": "black", "zorder": 6}
+    if kind == "group":
+        return {"lw": 1.6, "zorder": 4}
+    return {"lw": 1.0, "ls": "--", "zorder": 3}
+
+
+def conditions_text(summary) -> str:
+    """One line with the environment behind a plot: sea, current model, dynamic factor."""
+    if not summary:
+        return ""
+    if summary.get("method") == "dnv-l1":
+        return ("DNV-ST-0111 Table 2-1 wind, Hs, Tp and current tied to the wind, collinear; "
+                "DNV L1 load formulas; dynamic factor 1.25")
+    waves = summary.get("waves", "")
+    sea = {"wind-sea": "wind sea Hs = 0.21 V²/g", "none": "no waves"}.get(waves, f"Hs = {waves} m")
+    cur = {"ModelCurrent": "current loads from the identified model", "DnvCurrent": "current loads: DNV L1 formula",
+           "CoefficientCurrent": "current loads from coefficient tables"}.get(summary.get("current_model"), "")
+    return "; ".join(x for x in (f"wind ({summary.get('wind_model', '')})", sea, cur, "collinear") if x)
+
+
+def polar_figure(cap, by="current", case="intact", title="", conditions=""):
     """Limiting wind speed polar: one curve per current (``by='current'``) or per case (``by='case'``)."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig = plt.figure(figsize=(6.4, 6.4))
+    fig = plt.figure(figsize=(7.0, 7.4))
     ax = _polar_axes(fig)
+    kinds = dict(zip(cap["case"], cap["kind"])) if "kind" in cap.columns else {}
     if by == "current":
         sub = cap[cap["case"] == case]
         groups = sub.groupby("current")
-        label = lambda k: f"current {k:g} m/s"
+        label = lambda k: f"{k:g} m/s"      # noqa: E731
+        legend_title = f"{case}, current speed"
     else:
         groups = cap.groupby("case", sort=False)
         label = str
+        legend_title = "case"
     for key, g in groups:
         g = g.sort_values("direction_deg")
         th, r = _closed(g["direction_deg"].to_numpy(), g["max_wind"].to_numpy())
-        ax.plot(th, r, marker=".", label=label(key), lw=2.5 if key == "intact" else 1.2, zorder=5 if key == "intact" else 2)
-    ax.set_rlabel_position(135)
-    ax.set_title((title + "\n" if title else "") + "limiting mean wind speed [m/s]; direction the environment comes FROM, 0° = head-on",
-                 fontsize=9)
-    ax.legend(loc="lower left", bbox_to_anchor=(-0.12, -0.14), fontsize=8, ncol=2)
+        style = _case_style(key, kinds.get(key, "")) if by == "case" else {"lw": 1.8}
+        ax.plot(th, r, marker="." if len(g) <= 72 else None, ms=4, label=label(key), **style)
+    ax.set_ylim(bottom=0.0)
+    _radial_units(ax, "m/s")
+    head = (title + "\n" if title else "") + "Limiting mean wind speed at 10 m [m/s] — direction the environment comes FROM"
+    ax.set_title(head, fontsize=9, pad=18)
+    if conditions:
+        fig.text(0.5, 0.015, conditions, ha="center", fontsize=7, wrap=True)
+    ax.legend(loc="upper left", bbox_to_anchor=(-0.16, -0.04), fontsize=7.5, ncol=3, title=legend_title,
+              title_fontsize=8, frameon=False)
+    fig.subplots_adjust(bottom=0.2, top=0.88)
     return fig
 
 
-def dp_number_figure(cap, title=""):
+def dp_number_figure(cap, title="", conditions=""):
     """DNV-ST-0111 Level 1 DP capability numbers per heading, one curve per case."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig = plt.figure(figsize=(6.4, 6.4))
+    fig = plt.figure(figsize=(7.0, 7.4))
     ax = _polar_axes(fig)
+    kinds = dict(zip(cap["case"], cap["kind"])) if "kind" in cap.columns else {}
     for key, g in cap.groupby("case", sort=False):
         g = g.sort_values("direction_deg")
         th, r = _closed(g["direction_deg"].to_numpy(), g["dp_number"].to_numpy())
         # intact on top and thicker: failure curves often coincide with it
-        ax.plot(th, r, marker=".", label=str(key), lw=2.5 if key == "intact" else 1.2, zorder=5 if key == "intact" else 2)
+        ax.plot(th, r, marker=".", ms=4, label=str(key), **_case_style(key, kinds.get(key, "")))
     ax.set_rlim(0, 11)
     ax.set_rticks(range(0, 12))
-    ax.set_title((title + "\n" if title else "") + "DP capability number (Beaufort); direction coming FROM, 0° = head-on", fontsize=9)
-    ax.legend(loc="lower left", bbox_to_anchor=(-0.12, -0.14), fontsize=8, ncol=2)
+    _radial_units(ax, "")
+    ax.set_title((title + "\n" if title else "") + "DP capability number (Beaufort) — direction the environment comes FROM",
+                 fontsize=9, pad=18)
+    if conditions:
+        fig.text(0.5, 0.015, conditions, ha="center", fontsize=7, wrap=True)
+    ax.legend(loc="upper left", bbox_to_anchor=(-0.16, -0.04), fontsize=7.5, ncol=3, title="case", title_fontsize=8,
+              frameon=False)
+    fig.subplots_adjust(bottom=0.2, top=0.88)
     return fig
 
 
@@ -92,25 +147,32 @@ def parity_figure(actual, predicted, title="surrogate"):
 
 
 def write_figures(result, out_dir, title="") -> dict:
-    """polar.png/svg (per current, intact), polar_cases.png/svg (per case), dp_numbers.* for dnv-l1."""
+    """polar.png/svg (intact, one curve per current); for cppp with failures polar_cases.* (one curve per
+    case at the highest current, the design condition) and polar_cases_<current>ms.* for every current;
+    for dnv-l1 polar.* (limiting wind per case) and dp_numbers.*."""
     import matplotlib.pyplot as plt
 
     out = Path(out_dir)
     figs = {}
     cap = result.capability
-    method = result.summary.get("method")
+    summary = result.summary
+    method = summary.get("method")
+    cond = conditions_text(summary)
     if method == "cppp":
-        figs["polar"] = polar_figure(cap, "current", "intact", title)
+        figs["polar"] = polar_figure(cap, "current", "intact", title, cond)
         if cap["case"].nunique() > 1:
-            first = sorted(cap["current"].unique())[0]
-            figs["polar_cases"] = polar_figure(cap[cap["current"] == first], "case", title=f"{title} (current {first:g} m/s)")
+            currents = sorted(cap["current"].unique())
+            for vc in currents:
+                fig = polar_figure(cap[cap["current"] == vc], "case", title=f"{title} — current {vc:g} m/s", conditions=cond)
+                figs[f"polar_cases_{vc:g}ms"] = fig
+            figs["polar_cases"] = figs[f"polar_cases_{currents[-1]:g}ms"]
     else:
-        figs["polar"] = polar_figure(cap, "case", title=title)
-        figs["dp_numbers"] = dp_number_figure(cap, title=f"{title} {result.summary.get('notation', '')}")
+        figs["polar"] = polar_figure(cap, "case", title=title, conditions=cond)
+        figs["dp_numbers"] = dp_number_figure(cap, title=f"{title} — {summary.get('notation', '')}", conditions=cond)
     paths = {}
     for name, fig in figs.items():
         paths[name] = save_figure(fig, out / name)
-    for fig in figs.values():
+    for fig in set(figs.values()):
         plt.close(fig)
     return paths
 
@@ -128,13 +190,16 @@ def add_section(report: HtmlReport, result, title="DP capability", surrogate=Non
     if "notation" in s:
         report.note(f"{s['notation']}  (A, B: intact within ±30° of the bow and over 360°; C, D: worst-case single failure)", "ok")
     if s.get("method") == "cppp":
-        report.figure(polar_figure(cap, "current", "intact"), "Limiting wind speed, intact, per current speed")
+        cond = conditions_text(s)
+        report.figure(polar_figure(cap, "current", "intact", conditions=cond), "Limiting wind speed, intact, per current speed")
         if cap["case"].nunique() > 1:
-            first = sorted(cap["current"].unique())[0]
-            report.figure(polar_figure(cap[cap["current"] == first], "case"), f"Limiting wind speed per case, current {first:g} m/s")
+            for vc in sorted(cap["current"].unique()):
+                report.figure(polar_figure(cap[cap["current"] == vc], "case", conditions=cond),
+                              f"Limiting wind speed per case, current {vc:g} m/s")
     else:
-        report.figure(dp_number_figure(cap), "DP capability numbers per case")
-        report.figure(polar_figure(cap, "case"), "Limiting wind speed per case (Table 2-1 environment)")
+        cond = conditions_text(s)
+        report.figure(dp_number_figure(cap, conditions=cond), "DP capability numbers per case")
+        report.figure(polar_figure(cap, "case", conditions=cond), "Limiting wind speed per case (Table 2-1 environment)")
     plt.close("all")
     cols = [c for c in ("case", "current", "direction_deg", "max_wind", "hs", "dp_number", "limiting_dof", "limiting_thrusters") if c in cap.columns]
     report.table(cap[cols].head(200), caption="Limiting wind per heading (first 200 rows; all in capability.csv)")
@@ -144,7 +209,9 @@ def add_section(report: HtmlReport, result, title="DP capability", surrogate=Non
     if surrogate is not None:
         report.heading("Neural surrogate", 3)
         report.text(f"MLP {surrogate['hidden']} tanh, inputs Hs, current, sin/cos direction: held-out R² = "
-                    f"{surrogate['r2']:.4f}, max |error| = {surrogate['max_error']:.3f} m/s, RMSE = {surrogate['rmse']:.3f} m/s.")
+                    f"{surrogate['r2']:.4f}, max |error| = {surrogate['max_error']:.3f} m/s, RMSE = {surrogate['rmse']:.3f} m/s "
+                    f"on {surrogate.get('n_test', '?')} held-out points ({surrogate.get('n_train', '?')} for training; "
+                    f"{surrogate.get('n_iter', '?')} L-BFGS iterations, {surrogate.get('train_seconds', '?')} s).")
         if "parity" in surrogate:
             fig = parity_figure(*surrogate["parity"])
             report.figure(fig, "Parity of the surrogate on held-out grid points (cf. Mahfouz 2007, Fig. 12)")

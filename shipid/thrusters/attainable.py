@@ -91,7 +91,7 @@ _CHUNK = 1 << 21   # elements of an (F, M) work array kept in cache-sized pieces
 def first_exit(normals, h, c, w, d, tol, dtype=np.float32):
     """First s ≥ 0 where c + s w + s² d leaves {τ: n·τ ≤ h}; −1 where it starts outside; inf if never.
 
-    normals (F, 3); h (F,) or (F, M); c, w, d (M, 3) (d None for a straight path).
+    normals (F, 3); h (F,) or (F, M); c, w, d (M, 3) (d None for a straight path); tol scalar or (M,).
     Returns (s (M,), binding facet index (M,)).
 
     Per facet, g(s) = a s² + b s + γ with γ = n·c − h ≤ 0 inside; the exit root is
@@ -109,7 +109,11 @@ def first_exit(normals, h, c, w, d, tol, dtype=np.float32):
         hh = (h[None, :] if h.ndim == 1 else h[:, sl].T).astype(dtype, copy=False)
         gam = c[sl].astype(dtype) @ nt
         gam -= hh
-        outside = gam.max(axis=1) > tol
+        outside = gam.max(axis=1) > (tol if np.ndim(tol) == 0 else tol[sl])
+        # a start within ``tol`` of a facet counts as on it (γ = 0): leaving outwards through it is an
+        # exit at s = 0, moving inwards is no constraint.  Without the clamp a start just outside a facet
+        # by less than tol (the hand-over point between two pieces of a union) would ignore that facet.
+        np.minimum(gam, 0.0, out=gam)
         b = w[sl].astype(dtype) @ nt
         np.multiply(gam, -2.0 if d is not None else -1.0, out=gam)      # gam := −2γ (or −γ) ≥ 0 inside
         if d is None:
@@ -158,6 +162,17 @@ class AttainableSet:
     @property
     def n_facets(self) -> int:
         return sum(len(c.normals) for c in self.combos)
+
+    def margin(self, tau, beta=None, outer=False) -> np.ndarray:
+        """min over piece combinations of max_f (n_f·τ − h_f): ≤ 0 where ``tau`` (M, 3) is deliverable;
+        continuous in τ (N, with the facet normals of unit length)."""
+        tau = np.atleast_2d(np.asarray(tau, float))
+        beta = np.ones(len(self.shapes)) if beta is None else np.asarray(beta, float)
+        out = np.full(len(tau), np.inf)
+        for j, combo in enumerate(self.combos):
+            b = beta * self.outer[j] if outer else beta
+            np.minimum(out, combo.margin(tau, b), out=out)
+        return out
 
     def contains(self, tau, beta=None, outer=False) -> np.ndarray:
         """Is each load ``tau`` (M, 3) deliverable?  beta: per-thruster factors (T,) or (M, T)."""
@@ -215,7 +230,9 @@ class AttainableSet:
             cc = c[idx] + sc[:, None] * w[idx] + (sc ** 2)[:, None] * d[idx]
             wc = w[idx] + 2.0 * sc[:, None] * d[idx]
             dc = None if straight else d[idx]
-            slack = tol + 1e-6 * np.abs(cc).max(axis=1)
+            # the hand-over point is on the boundary of both pieces: allow for first_exit's float32
+            # rounding (~1e-7 of the set's scale), or the next piece would be judged "started outside"
+            slack = tol + 1e-6 * (self.scale + np.abs(cc).max(axis=1))
             moved = np.zeros(idx.size, bool)
             for jj, combo in enumerate(self.combos):
                 cand = (combo_at[idx] != jj) & (started_out[jj, idx] if straight else True)
@@ -223,14 +240,13 @@ class AttainableSet:
                     continue
                 h = offsets[jj]
                 sub = np.flatnonzero(cand)
-                hs = h if h.ndim == 1 else h[:, idx[sub]]
-                inside = combo.margin(cc[sub], hs if hs.ndim == 1 else hs) <= slack[sub] if h.ndim == 1 else \
-                    (combo.normals @ cc[sub].T - hs).max(axis=0) <= slack[sub]
+                hs = h[:, None] if h.ndim == 1 else h[:, idx[sub]]          # offsets, not scale factors
+                inside = (combo.normals @ cc[sub].T - hs).max(axis=0) <= slack[sub]
                 if not inside.any():
                     continue
                 sub = sub[inside]
                 hh = h if h.ndim == 1 else h[:, idx[sub]]
-                s, k = first_exit(combo.normals, hh, cc[sub], wc[sub], None if dc is None else dc[sub], tol)
+                s, k = first_exit(combo.normals, hh, cc[sub], wc[sub], None if dc is None else dc[sub], slack[sub])
                 new = sc[sub] + np.maximum(s, 0.0)
                 better = (s >= 0) & (new > best[idx[sub]] * (1.0 + 1e-9))
                 if better.any():

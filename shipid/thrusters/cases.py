@@ -11,6 +11,10 @@ Interaction rules (``layout.interaction``):
   edges where the steering correction t_φ reaches 0.99 (a conservative straight-line notch); dead
   neighbours as in ``"dnv"``.
 - ``"none"``: no interaction.
+
+With ``[[skeg]]`` entries in the layout (and interaction not ``"none"``), every non-tunnel thruster above
+the base line within 15 D (open) / 8 D (ducted) of a skeg's aft end gets DNV 3.11.5's direction-dependent
+flushing factor (Tables 3-7/3-8, linear in angle; the minimum over several skegs).
 """
 from __future__ import annotations
 
@@ -21,7 +25,7 @@ from shipid.thrusters import dnv
 from shipid.thrusters.layout import ThrusterLayout
 from shipid.thrusters.regions import Notch, azimuth_shape, propeller_shape, tunnel_shape
 
-__all__ = ["Case", "failure_cases", "case_shapes", "thrust_pair"]
+__all__ = ["Case", "failure_cases", "case_shapes", "thrust_pair", "skeg_tables"]
 
 
 @dataclass(frozen=True)
@@ -120,6 +124,19 @@ def interactions(layout: ThrusterLayout, failed=frozenset()):
     return out
 
 
+def skeg_tables(layout: ThrusterLayout, thruster) -> list:
+    """DNV 3.11.5 skeg-flushing tables that apply to ``thruster`` (empty for tunnels, without a diameter,
+    with ``interaction = "none"``, or below the base line: z ≥ T when both are known)."""
+    if not layout.skegs or layout.interaction == "none" or thruster.kind == "tunnel" or not thruster.diameter:
+        return []
+    draught = layout.hull.get("T")
+    if thruster.z is not None and draught is not None and thruster.z >= float(draught):
+        return []
+    tables = [dnv.skeg_breakpoints(thruster.x, thruster.y, thruster.diameter, thruster.ducted, xs, ys)
+              for xs, ys in layout.skegs]
+    return [t for t in tables if t is not None]
+
+
 def case_shapes(layout: ThrusterLayout, case: Case, method: str = "cppp", n_seg: int = 128):
     """The working thrusters' attainable sets for ``case`` (list of ThrusterShape, in layout order)."""
     rules = interactions(layout, case.failed)
@@ -128,9 +145,13 @@ def case_shapes(layout: ThrusterLayout, case: Case, method: str = "cppp", n_seg:
         if t.name in case.failed:
             continue
         fwd, rev = thrust_pair(t, method)
+        skeg = skeg_tables(layout, t)
+        if t.kind == "propeller" and skeg:           # shaft lines: the factor at 0° and 180° (ahead, astern)
+            fwd = fwd * float(dnv.skeg_factor(0.0, skeg))
+            rev = rev * float(dnv.skeg_factor(math.pi, skeg))
         if t.kind == "azimuth":
             arcs, notches = rules[t.name]
-            shapes.append(azimuth_shape(t.name, t.x, t.y, fwd, arcs, notches, n_seg))
+            shapes.append(azimuth_shape(t.name, t.x, t.y, fwd, arcs, notches, n_seg, skeg))
         elif t.kind == "tunnel":
             shapes.append(tunnel_shape(t.name, t.x, t.y, fwd, rev))
         else:

@@ -13,7 +13,7 @@ from scipy.special import ndtr
 __all__ = [
     "ETA1", "ETA2_TUNNEL", "ETA2_REVERSE", "ETA_M", "BETA_MISC",
     "nominal_thrust", "ventilation_factor", "rudder_coefficients",
-    "working_flush_half_angle", "dead_flush", "lehn_inline", "lehn_steered",
+    "working_flush_half_angle", "dead_flush", "lehn_inline", "lehn_steered", "skeg_breakpoints", "skeg_factor",
 ]
 
 # Table 3-1: η1 by actuator
@@ -92,3 +92,51 @@ def lehn_steered(t: float, phi_deg) -> np.ndarray:
     """ABS correction for a steering angle φ (deg) off the line: t_φ = t + (1 − t)·φ³/(130/t³ + φ³)."""
     phi3 = np.abs(np.asarray(phi_deg, float)) ** 3
     return t + (1.0 - t) * phi3 / (130.0 / t ** 3 + phi3)
+
+
+def skeg_breakpoints(x_t, y_t, diameter, ducted, x_s, y_s):
+    """3.11.5 skeg/gondola flushing, Tables 3-7 (port) / 3-8 (starboard), in the BODY frame.
+
+    Thruster at (x_t, y_t), aft-most point of the skeg at (x_s, y_s), body frame (y to starboard).
+    Returns (angles, factors, bottom): the piecewise-linear factor against the thrust direction φ (rad,
+    clockwise from the bow, 0..2π, linear in angle between the points) and the direction of the largest
+    loss, or None when the rule does not apply: out of range (the shortest distance s to the vertical
+    plane going forward from the skeg's aft end ≥ 15 D open, 8 D ducted) or directly behind the skeg.
+    The formulas are written in DNV's frame (y to port, angles counter-clockwise) and mirrored here.
+    Secondary source: the transcription in shared/reference §1.1 (interpretation of s, "port" relative to
+    the skeg, "directly behind" = same y, as in that transcription).
+    """
+    yt, ys = -y_t, -y_s                                   # DNV frame: y to port
+    if abs(yt - ys) < 1e-9:
+        return None                                       # directly behind (or ahead of) the skeg
+    s = math.hypot(x_s - x_t, ys - yt) if x_s > x_t else abs(ys - yt)
+    if s >= (8.0 if ducted else 15.0) * diameter:
+        return None
+    a_jet = math.atan(0.6 * diameter / s)
+    # Table 3-7 for a thruster to port of the skeg; starboard (Table 3-8) is its mirror θ -> 2π − θ
+    dy = ys - yt if yt > ys else -(ys - yt)
+    a_flush = math.pi / 2 - math.atan((x_s - x_t) / dy)
+    a_max = min(max(a_flush + a_jet, math.pi / 2), math.pi)
+    a0, a1 = max(a_flush - a_jet, 0.0), min(a_max + 4.0 * a_jet, math.pi)
+    ang = np.array([0.0, a0, a_max, a1, 2 * math.pi])
+    fac = np.array([1.0, 1.0, 2.0 * a_max / math.pi - 1.0, 1.0, 1.0])
+    port = yt > ys
+    # DNV angle α (counter-clockwise, y to port) is the body direction φ = 2π − α.  The port table in α
+    # becomes, in φ, the mirror; a starboard thruster's table is the mirror of the port one in α, i.e. the
+    # port table itself in φ.
+    if port:
+        ang = (2 * math.pi - ang)[::-1]
+        fac = fac[::-1]
+        bottom = 2 * math.pi - a_max
+    else:
+        bottom = a_max
+    return ang, fac, bottom
+
+
+def skeg_factor(phi, tables) -> np.ndarray:
+    """β_flush,skeg at thrust directions ``phi`` (rad, body frame): the minimum over the skeg tables."""
+    phi = np.mod(np.asarray(phi, float), 2 * math.pi)
+    out = np.ones_like(phi)
+    for ang, fac, _ in tables:
+        out = np.minimum(out, np.interp(phi, ang, fac))
+    return out

@@ -8,6 +8,10 @@ File format (SI, body frame x forward, y to starboard, z down; angles in ``*_deg
     [hull]                          # optional hull data for the load formulas (see shipid.environment.hull)
     frontal_wind_area = 650.0
 
+    [[skeg]]                        # optional, one per skeg / gondola (DNV-ST-0111 3.11.5 flushing loss)
+    x = -70.0                       # m, aft-most point of the skeg
+    y = 0.0
+
     [[thruster]]
     name = "BT1"                    # unique
     kind = "tunnel"                 # "azimuth" | "tunnel" | "propeller"
@@ -50,7 +54,8 @@ THRUSTER_KEYS = {
     "ducted", "pitch", "inlet", "drive", "forbidden_deg", "hull_loss", "rudder", "note",
 }
 RUDDER_KEYS = {"area", "profile", "nozzle", "max_angle_deg"}
-TOP_KEYS = {"thruster", "hull", "settings", "name", "description", "note", "source"}
+TOP_KEYS = {"thruster", "hull", "settings", "skeg", "name", "description", "note", "source"}
+SKEG_KEYS = {"name", "x", "y", "note"}
 SETTINGS_KEYS = {"interaction"}
 
 
@@ -110,6 +115,7 @@ class ThrusterLayout:
     hull: dict = field(default_factory=dict)
     interaction: str = "dnv"
     source: str | None = None
+    skegs: tuple = ()                # ((x, y), ...) m: aft-most points of skegs / gondolas (DNV 3.11.5)
 
     @property
     def names(self) -> list[str]:
@@ -202,9 +208,31 @@ def parse_thrusters(data: dict, file=None) -> ThrusterLayout:
     thrusters, names = [], set()
     for row, entry in enumerate(raw, start=1):
         thrusters.append(_parse_one(entry, file, row, names))
-    layout = ThrusterLayout(tuple(thrusters), dict(data.get("hull", {})), interaction, str(file) if file else None)
+    layout = ThrusterLayout(tuple(thrusters), dict(data.get("hull", {})), interaction, str(file) if file else None,
+                            _parse_skegs(data.get("skeg", []), file))
     _check_geometry(layout, file)
     return layout
+
+
+def _parse_skegs(raw, file) -> tuple:
+    """``[[skeg]]`` entries: ``x``, ``y`` (m, body frame) of the aft-most point of a skeg or gondola."""
+    if not isinstance(raw, list):
+        raise ThrusterFileError("skeg must be a list of [[skeg]] tables", file=file, column="skeg",
+                                expected="[[skeg]] with x and y of the skeg's aft-most point")
+    out = []
+    for row, entry in enumerate(raw, start=1):
+        if not isinstance(entry, dict):
+            raise ThrusterFileError("a [[skeg]] entry must be a table", file=file, row=row, column="skeg")
+        bad = set(entry) - SKEG_KEYS
+        if bad:
+            raise ThrusterFileError(f"unknown key(s) in [[skeg]]: {', '.join(sorted(bad))}", file=file, row=row,
+                                    column=sorted(bad)[0], expected=", ".join(sorted(SKEG_KEYS)))
+        for key in ("x", "y"):
+            if key not in entry:
+                raise ThrusterFileError(f"[[skeg]] is missing '{key}'", file=file, row=row, column=key,
+                                        expected="x and y (m) of the aft-most point of the skeg")
+        out.append((_number(entry["x"], file, row, "x"), _number(entry["y"], file, row, "y")))
+    return tuple(out)
 
 
 def _parse_one(entry, file, row, names) -> Thruster:

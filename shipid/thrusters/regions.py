@@ -130,13 +130,20 @@ def _wedge_pieces(start, end, rfun, step, breaks, corners=()):
     return pieces, outers
 
 
-def azimuth_shape(name, x, y, thrust, forbidden=(), notches=(), n_seg=128) -> ThrusterShape:
-    """Disc of radius ``thrust`` (N) without the ``forbidden`` sectors ((start, end) rad), with loss ``notches``."""
+def azimuth_shape(name, x, y, thrust, forbidden=(), notches=(), n_seg=128, skeg=()) -> ThrusterShape:
+    """Disc of radius ``thrust`` (N) without the ``forbidden`` sectors ((start, end) rad), with loss ``notches``
+    (linear in Cartesian coordinates, 3.11.4) and skeg-flushing tables ``skeg`` (factor linear in angle,
+    3.11.5; see :func:`shipid.thrusters.dnv.skeg_breakpoints`)."""
+    from shipid.thrusters.dnv import skeg_factor
+
     step = TWO_PI / n_seg
     forbidden = [(a % TWO_PI, a % TWO_PI + (b - a)) for a, b in forbidden]
+    skeg = list(skeg)
 
     def rfun(phi):
         r = _notch_radius(phi, thrust, notches)
+        if skeg:
+            r = np.minimum(r, thrust * skeg_factor(phi, skeg))
         for a, b in forbidden:
             r = np.where(_in_arc(phi, a, b) & ~np.isclose(np.mod(phi - a, TWO_PI), 0.0) &
                          ~np.isclose(np.mod(phi - a, TWO_PI), b - a), 0.0, r)
@@ -153,8 +160,10 @@ def azimuth_shape(name, x, y, thrust, forbidden=(), notches=(), n_seg=128) -> Th
     else:
         arcs = [(0.0, TWO_PI)]
     pieces, outers = [], []
-    centres = sorted(n.centre % TWO_PI for n in notches)
+    # reflex corners (split points): notch centres and the skeg tables' largest-loss directions
+    centres = sorted([n.centre % TWO_PI for n in notches] + [t[2] % TWO_PI for t in skeg])
     corners = [(n.centre + sgn * n.half_width) % TWO_PI for n in notches for sgn in (-1.0, 1.0)]   # exact vertices
+    corners += [a % TWO_PI for t in skeg for a in t[0][1:-1]]
     if not forbidden:
         if not centres:
             # a full disc is one convex polygon (no origin vertex)

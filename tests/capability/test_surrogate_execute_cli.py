@@ -26,6 +26,12 @@ def _synthetic_table():
 
 
 def test_surrogate_learns_saves_and_answers_fast(tmp_path):
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")                   # no ConvergenceWarning may reach the user
+        model, metrics = train_surrogate(_synthetic_table(), hidden=(33, 33), seed=1, max_iter=50)
+    assert metrics["n_iter"] == 50 and metrics["converged"] is False
     model, metrics = train_surrogate(_synthetic_table(), hidden=(33, 33), seed=1)
     assert metrics["r2"] > 0.99 and metrics["max_error"] < 1.0
     path = model.save(tmp_path / "s.json")
