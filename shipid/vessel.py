@@ -172,15 +172,15 @@ class Vessel:
             "particulars": _plain(self.particulars.to_dict()),
             "model": {**self.model.spec(), "terms": [
                 {"name": t.name, "dofs": list(t.dofs), "regressor": list(t.formula), "group": t.group} for t in self.model.terms]},
-            "coefficients": {n: self.coefficients[n] for n in self.model.names},
-            "covariance": {"names": list(self.model.names), "matrix": self.covariance.tolist()},
+            "coefficients": {n: _plain(self.coefficients[n]) for n in self.model.names},
+            "covariance": {"names": list(self.model.names), "matrix": _plain(self.covariance.tolist())},
             "envelope": _plain(self.envelope),
             "provenance": _plain(self.provenance),
             "fit": _plain(self.fit),
         }
 
     def save(self, path) -> Path:
-        return atomic_write_text(path, json.dumps(self.to_dict(), indent=1, allow_nan=True) + "\n")
+        return atomic_write_text(path, json.dumps(self.to_dict(), indent=1, allow_nan=False) + "\n")
 
 
 def _plain(obj):
@@ -191,7 +191,9 @@ def _plain(obj):
     if isinstance(obj, np.ndarray):
         return obj.tolist()
     if isinstance(obj, (np.floating, np.integer, np.bool_)):
-        return obj.item()
+        obj = obj.item()
+    if isinstance(obj, float) and not np.isfinite(obj):
+        return None  # plain JSON has no NaN / Infinity: an undetermined value is null
     return obj
 
 
@@ -232,26 +234,43 @@ def vessel_from_dict(data, source="<dict>") -> Vessel:
         model = model_from_spec(spec)
     except (KeyError, TypeError, ValueError) as exc:
         fail(f"bad model description: {exc}", column="model", expected="kind lagrangian|abkowitz, dofs and options")
-    terms = [t.get("name") for t in spec.get("terms", [])] if isinstance(spec.get("terms"), list) else None
-    if terms is not None and terms != model.names:
-        fail("the term list does not match the model's terms (written by another shipid version?)", column="model.terms",
-             expected=", ".join(model.names))
+    raw_terms = spec.get("terms")
+    if raw_terms is not None:
+        if not isinstance(raw_terms, list) or not all(isinstance(t, dict) for t in raw_terms):
+            fail("the term list is not a list of objects", column="model.terms", expected="[{name, dofs, regressor}, ...]")
+        if [t.get("name") for t in raw_terms] != model.names:
+            fail("the term list does not match the model's terms (written by another shipid version?)", column="model.terms",
+                 expected=", ".join(model.names))
     coefficients = {}
     for name in model.names:
         entry = data["coefficients"].get(name)
-        if not isinstance(entry, dict) or isinstance(entry.get("value"), bool) or not isinstance(entry.get("value"), (int, float)):
+        value = entry.get("value") if isinstance(entry, dict) else None
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
             fail("missing or not a number", column=f"coefficients.{name}.value", expected="a number")
-        if not np.isfinite(entry["value"]):
+        try:
+            finite = np.isfinite(float(value))
+        except OverflowError:
+            finite = False
+        if not finite:
             fail("not finite", column=f"coefficients.{name}.value", expected="a finite number")
-        coefficients[name] = dict(entry)
+        coefficients[name] = dict(entry, value=float(value))
     extra = set(data["coefficients"]) - set(model.names)
     if extra:
         fail(f"coefficients not in the model: {', '.join(sorted(extra))}", column="coefficients", expected="only the model's terms")
     cov = data.get("covariance") or {}
-    matrix = np.asarray(cov.get("matrix", np.zeros((len(model.names),) * 2)), dtype=float)
-    if matrix.shape != (len(model.names),) * 2:
-        fail(f"covariance has shape {matrix.shape}", column="covariance.matrix", expected=f"{len(model.names)} x {len(model.names)}")
+    if not isinstance(cov, dict):
+        fail("not an object", column="covariance", expected="{names, matrix}")
+    p = len(model.names)
+    raw = cov.get("matrix", [[0.0] * p for _ in range(p)])
+    try:
+        matrix = np.array([[np.nan if x is None else float(x) for x in row] for row in raw], dtype=float)
+    except (TypeError, ValueError, OverflowError):
+        fail("not a matrix of numbers", column="covariance.matrix", expected=f"{p} lists of {p} numbers (null for unknown)")
+    if matrix.shape != (p, p):
+        fail(f"covariance has shape {matrix.shape}", column="covariance.matrix", expected=f"{p} x {p}")
     envelope = data.get("envelope") or {}
+    if not isinstance(envelope, dict):
+        fail("not an object", column="envelope", expected="ranges of U, v', r', p, phi and valid_at_low_speed")
     envelope.setdefault("valid_at_low_speed", model.valid_at_low_speed)
     return Vessel(particulars, model, coefficients, matrix, envelope, data.get("provenance") or {}, data.get("fit") or {})
 

@@ -83,18 +83,25 @@ def test_prime_campaign_is_made_dimensional(tmp_path):
 
 
 def test_inertia_is_removed_when_forces_include_it(tmp_path):
-    from shipid.kinetics import inertial_force, rigid_body_inertia_matrix
-
-    runs, samples = _tables()
-    c0 = read_campaign(write_campaign_csv(tmp_path / "a", VESSEL, runs, samples))
-    M = rigid_body_inertia_matrix(VESSEL["mass"], VESSEL["Ix"], VESSEL["Iz"], VESSEL["xG"], VESSEL["zG"])
-    s = c0.samples
-    X, Y, K, N = inertial_force(M, s.u, s.v, s.p, s.r, s.udot, s.vdot, s.pdot, s.rdot)
-    with_inertia = samples.copy()
-    with_inertia[["X", "Y", "K", "N"]] = np.column_stack([samples.X + X, samples.Y + Y, samples.K + K, samples.N + N])
-    c1 = read_campaign(write_campaign_csv(tmp_path / "b", dict(VESSEL, forces_include_inertia=True), runs, with_inertia))
-    for col in ("X", "Y", "K", "N"):
-        assert np.allclose(c1.samples[col], c0.samples[col], atol=1e-9)
+    """An in-air run (no water: τ_H = 0) read with forces_include_inertia gives zero hydrodynamic
+    force: the gauge reads −(M_RB ν̇ + C_RB ν) there, written out by hand for pure sway and yaw."""
+    m, Iz, xG = VESSEL["mass"], VESSEL["Iz"], 0.1
+    vessel = dict(VESSEL, xG=xG, zG=0.0, forces_include_inertia=True)
+    t = np.arange(0, 12.0, 0.05)
+    runs = pd.DataFrame({"run": ["S", "Y"], "test_type": ["pure_sway", "pure_yaw"], "U": [1.0, 1.0], "omega": [1.0, 1.0]})
+    vdot, rdot = 0.2 * np.sin(t), -0.1 * np.sin(t)
+    v, r = -0.2 * np.cos(t), 0.1 * np.cos(t)
+    u = 1.0
+    Iz_o = Iz + m * xG**2
+    # M_RB ν̇ + C_RB ν for u constant, w = p = q = 0 (Fossen): X = −m(v r + xG r²), Y = m(v̇ + u r + xG ṙ),
+    # N = Iz_o ṙ + m xG (v̇ + u r)
+    sway = pd.DataFrame({"run": "S", "t": t, "u": u, "v": v, "r": 0.0, "udot": 0.0, "vdot": vdot, "rdot": 0.0,
+                         "X": 0.0, "Y": -(m * vdot), "N": -(m * xG * vdot)})
+    yaw = pd.DataFrame({"run": "Y", "t": t, "u": u, "v": 0.0, "r": r, "udot": 0.0, "vdot": 0.0, "rdot": rdot,
+                        "X": m * xG * r**2, "Y": -(m * (u * r + xG * rdot)), "N": -(Iz_o * rdot + m * xG * u * r)})
+    c = read_campaign(write_campaign_csv(tmp_path / "air", vessel, runs, pd.concat([sway, yaw], ignore_index=True)))
+    for col in ("X", "Y", "N"):
+        assert np.allclose(c.samples[col], 0.0, atol=1e-7), col  # CSV keeps 10 significant digits
 
 
 @pytest.mark.parametrize("edit, column", [
@@ -186,3 +193,23 @@ def test_vectorised_savgol_matches_scipy_per_run(tmp_path):
     a = c.samples[c.samples.run == "A"]
     expected = savgol_filter(a["v"].to_numpy(), 11, 3, deriv=1, delta=0.1, mode="interp")
     assert np.allclose(a["vdot"].to_numpy(), expected, rtol=1e-9, atol=1e-12)
+
+
+@pytest.mark.parametrize("edit, column, match", [
+    (lambda r, s: s.assign(phi=np.where(s.index == 4, 8.0, s.phi)), "phi", "degrees"),
+    (lambda r, s: s.assign(u=s.u * 3.0), "U", "samples move"),
+])
+def test_unit_slips_are_caught(tmp_path, edit, column, match):
+    runs, samples = _tables()
+    with pytest.raises(CampaignError, match=match) as info:
+        read_campaign(write_campaign_csv(tmp_path / "slip", VESSEL, runs, edit(runs, samples)))
+    assert info.value.column == column
+
+
+def test_ragged_row_is_reported_in_its_own_column(tmp_path, campaign_dir):
+    lines = (campaign_dir / "timeseries.csv").read_text().splitlines()
+    lines[5] = lines[5] + ",99"
+    (campaign_dir / "timeseries.csv").write_text("\n".join(lines) + "\n")
+    with pytest.raises(CampaignError) as info:
+        read_campaign(campaign_dir)
+    assert "timeseries.csv" in str(info.value)

@@ -64,8 +64,17 @@ def test_diagnostics_flag_single_speed_collinearity():
     campaign = synthesize_campaign(model, truth, part, runs, samples, noise=0.01)
     result = fit_model(campaign, model)
     text = " ".join(result.diagnostics["warnings"])
-    assert "poorly identifiable" in text and "three or more carriage speeds" in text
+    assert "cannot be determined" in text and "three or more carriage speeds" in text
     assert result.coefficients["Yauv"].vif > 1000
+    # at one speed |u|v and u²v cannot be told apart: the error bars must say so, not pretend
+    z_finite = []
+    for name, c in result.coefficients.items():
+        if c.status == "unidentified":
+            assert not np.isfinite(c.stderr) and c.ci95 is None
+        elif c.status == "fitted":
+            z_finite.append((c.value - truth[name]) / c.stderr)
+    assert any(c.status == "unidentified" for c in result.coefficients.values())
+    assert np.max(np.abs(z_finite)) < 6.0
 
 
 def test_nonlinear_recovers_the_decay_constant():

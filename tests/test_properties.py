@@ -114,7 +114,9 @@ def test_fitted_lagrangian_damping_dissipates(fitted_vessels, seed):
     v = vp * U
     u = np.sqrt(np.clip(U**2 - v**2, 0.0, None))
     nu = np.column_stack([u, v, p, rp * U / L])
-    low = np.column_stack([rng.uniform(-0.3, 0.3, n), rng.uniform(-0.3, 0.3, n), np.zeros(n), rng.uniform(-0.002, 0.002, n)])
+    # DP speeds, roll rates included: at U → 0 only the low-speed drag and the roll damping remain
+    low = np.column_stack([rng.uniform(-0.3, 0.3, n), rng.uniform(-0.3, 0.3, n), rng.uniform(-0.3, 0.3, n),
+                           rng.uniform(-0.002, 0.002, n)])
     for states in (nu, low):
         f = vessel.forces(states)
         power = np.einsum("ij,ij->i", states, f)

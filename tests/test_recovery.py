@@ -53,6 +53,26 @@ def test_noisy_recovery_within_intervals(kind):
         assert np.sqrt(np.mean((fitted[dof] - clean[dof]) ** 2)) < 0.3 * noise_level
 
 
+def test_noisy_recovery_with_derived_accelerations():
+    """The campaign without acceleration columns: they are derived (harmonic fit / Savitzky-Golay)
+    from the velocities (noise is on the forces), and the linked added masses still come back within their intervals."""
+    from helpers import plausible_coefficients
+    from shipid.synthetic import example_particulars, pmm_samples, standard_test_matrix, synthesize_campaign
+    from shipid.models import make_model
+
+    part = example_particulars()
+    model = make_model("lagrangian", low_speed="set")
+    runs = standard_test_matrix(part.U0, L=part.L)
+    samples = pmm_samples(runs, rate=10.0)
+    truth = plausible_coefficients(model, part, samples, seed=9, magnitude=100.0)
+    campaign = synthesize_campaign(model, truth, part, runs, samples, noise=0.02, seed=9, keep_accelerations=False)
+    assert set(campaign.acceleration_source.values()) <= {"harmonic", "savgol"}
+    result = fit_model(campaign, model, OLS())
+    for name in ("Yvdot", "Yrdot", "Nrdot", "Kpdot", "Ypdot"):
+        c = result.coefficients[name]
+        assert abs(c.value - truth[name]) <= 4 * c.stderr, (name, c.value, truth[name], c.stderr)
+
+
 def test_ridge_and_constrained_agree_with_ols_on_clean_data(lagrangian_clean):
     campaign, model, truth = lagrangian_clean
     ols = fit_model(campaign, model, OLS())

@@ -93,3 +93,16 @@ def test_schema_zero_is_upgraded(vessel_and_file, tmp_path):
     loaded = load_vessel(old)
     nu, phi, nudot, delta = _states(50)
     assert np.array_equal(loaded.forces(nu, phi=phi), vessel.forces(nu, phi=phi))
+
+
+def test_casadi_jacobian_is_finite_at_rest(lagrangian_clean):
+    """Station keeping starts at ν = 0: the exported model must be differentiable there."""
+    import casadi as ca
+
+    campaign, model, _ = lagrangian_clean
+    f = fit_model(campaign, model).to_vessel().to_casadi()
+    nu = ca.SX.sym("nu", 4)
+    J = ca.Function("J", [nu], [ca.jacobian(f(nu, ca.DM.zeros(4), 0.0, 0.0, 0.0), nu)])
+    value = np.array(J(np.zeros(4)))
+    assert np.all(np.isfinite(value))
+    assert value[0, 0] < 0 and value[1, 1] < 0  # the low-speed drag damps surge and sway at rest

@@ -50,7 +50,7 @@ def parse_links(items) -> dict:
 def add_model_options(parser):
     parser.add_argument("--estimator", choices=["ols", "ridge", "constrained", "nonlinear"], default="ols",
                         help="ols (default); ridge (penalty by cross-validation over runs); constrained (physical signs, "
-                             "cvxpy); nonlinear (also fits the decay constant of the low-speed drag)")
+                             "cvxpy); nonlinear (lagrangian: fits the low-speed drag and its decay constant; needs slow runs)")
     parser.add_argument("--fix", action="append", metavar="NAME=VALUE", help="hold a coefficient at a value (SI, or prime for abkowitz)")
     parser.add_argument("--link", action="append", metavar="NAME=[F*]TARGET", help="link a coefficient to another")
     parser.add_argument("--no-heel", action="store_true", help="lagrangian: leave out the heeled-hull terms (paper terms only)")
@@ -62,7 +62,9 @@ def add_model_options(parser):
 
 def model_options(kind: str, args) -> dict:
     if kind == "lagrangian":
-        return {"heel": not args.no_heel, "low_speed": args.low_speed}
+        # the nonlinear estimator fits the decay of the low-speed drag, so that drag is fitted too
+        low_speed = "fit" if getattr(args, "estimator", None) == "nonlinear" else args.low_speed
+        return {"heel": not args.no_heel, "low_speed": low_speed}
     return {"asymmetry": args.asymmetry}
 
 

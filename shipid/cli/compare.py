@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import json
 
-from shipid.cli.common import RAW, add_model_options, estimator_factory, model_options, progress
+from shipid.cli.common import RAW, add_model_options, estimator_factory, model_options, parse_assignments, parse_links, progress
 
 HELP = """Compare models on held-out runs and write report.html and metrics.json.
 
@@ -43,7 +43,8 @@ def run(args) -> int:
     steps = len(models) * (1 if holdout else args.folds + 1)
     with progress(steps, "fitting") as bar:
         comparison = compare_models(campaign, models, None, holdout=holdout, folds=args.folds, seed=args.seed,
-                                    progress=bar, factories=factories)
+                                    progress=bar, factories=factories, fixed=parse_assignments(args.fix, "--fix"),
+                                    links=parse_links(args.link))
     harmonic = harmonic_derivatives(campaign)
     path = write_comparison_report(comparison, args.output, harmonic, summarise_harmonic(harmonic))
     if args.json:

@@ -55,6 +55,10 @@ def main(argv=None) -> int:
     except (InputError, ModelSpecError, FitError) as exc:
         print(f"shipid {args.command}: error: {exc}", file=sys.stderr)
         return EXIT_USAGE
+    except (IsADirectoryError, NotADirectoryError, PermissionError, FileNotFoundError) as exc:
+        # an output (or input) path the system refuses: the user's to correct, nothing was written
+        print(f"shipid {args.command}: error: cannot use {exc.filename!r}: {exc.strerror}", file=sys.stderr)
+        return EXIT_USAGE
     except KeyboardInterrupt:
         print("interrupted", file=sys.stderr)
         return 130

@@ -1,6 +1,8 @@
 """``shipid predict``: forces of a vessel file's model for the samples of a campaign."""
 from __future__ import annotations
 
+import sys
+
 import pandas as pd
 
 from shipid.cli.common import RAW
@@ -27,8 +29,18 @@ def run(args) -> int:
     from shipid.data import read_campaign
     from shipid.vessel import load_vessel
 
+    from shipid.errors import InputError
+
     vessel = load_vessel(args.vessel)
     campaign = read_campaign(args.campaign)
+    options = vessel.model.options
+    for option, column in (("thrust", "thrust"), ("rudder", "delta")):
+        if options.get(option) and column not in campaign.samples.columns:
+            raise InputError(f"the model has {option} terms but the campaign has no {column!r} column",
+                             file=args.campaign, column=column, expected=f"a {column} column, or a model fitted without {option} terms")
+    if set(vessel.dofs) != set(campaign.dofs):
+        print(f"note: the model has {len(vessel.dofs)} DOF ({', '.join(vessel.dofs)}), the campaign {len(campaign.dofs)}; "
+              "DOFs the model does not have are written as 0", file=sys.stderr)
     forces = vessel.forces_of_campaign(campaign)
     frame = pd.DataFrame({"run": campaign.samples["run"], "t": campaign.samples["t"]})
     for dof in ("X", "Y", "K", "N"):

@@ -44,7 +44,11 @@ def _harmonic_derivative(t, x, omega):
     coef = np.linalg.solve(A.T @ A, A.T @ x)
     fit = A @ coef
     spread = np.ptp(x)
-    ok = spread == 0 or np.sqrt(np.mean((x - fit) ** 2)) <= _HARMONIC_TOLERANCE * spread
+    residual = np.sqrt(np.mean((x - fit) ** 2))
+    # a good harmonic description, or a steady signal (e.g. the drift velocity of a yaw-with-drift
+    # run) whose fitted oscillation is within its noise: its derivative is then ≈ 0, as it should be
+    steady = np.ptp(fit) <= 4.0 * residual
+    ok = spread == 0 or residual <= _HARMONIC_TOLERANCE * spread or steady
     return np.column_stack(dcols) @ coef, ok
 
 

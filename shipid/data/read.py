@@ -52,7 +52,7 @@ def build_campaign(meta: dict, runs: pd.DataFrame, samples: pd.DataFrame, labels
     """Validate raw tables and turn them into a :class:`Campaign` in SI units."""
     particulars, flags = validate_particulars(meta, labels)
     runs = validate_runs(runs, labels)
-    samples = validate_samples(samples, runs, labels)
+    samples = validate_samples(samples, runs, labels, prime=flags["prime"])
     if flags["prime"]:
         samples = _prime_to_si(samples, runs, particulars)
     samples, accel_source = derive_accelerations(samples, runs, method=derive)
@@ -88,7 +88,8 @@ def _read_folder(folder: Path):
 
 def _read_csv(file: Path, dtype: dict) -> pd.DataFrame:
     try:
-        frame = pd.read_csv(file, dtype=dtype, skipinitialspace=True, engine="c")
+        # index_col=False: a row with one field too many must not shift every column to the right
+        frame = pd.read_csv(file, dtype=dtype, skipinitialspace=True, engine="c", index_col=False)
     except pd.errors.EmptyDataError:
         raise CampaignError("the file is empty", file=file, expected="a CSV file with a header row") from None
     except (pd.errors.ParserError, UnicodeDecodeError, ValueError) as exc:
@@ -118,7 +119,11 @@ def _read_hdf5(file: Path):
                 meta[key] = value
             if "runs" not in h5 or not isinstance(h5["runs"], h5py.Group):
                 raise CampaignError("missing group 'runs'", file=file, expected="a group 'runs' with one dataset per column")
-            runs = pd.DataFrame({name: _h5_column(ds) for name, ds in h5["runs"].items()})
+            columns = {name: _h5_column(ds) for name, ds in h5["runs"].items()}
+            if len({len(v) for v in columns.values()}) > 1:
+                raise CampaignError("the run table's columns have different lengths", file=file, column="runs",
+                                    expected="one dataset per column, all of the same length")
+            runs = pd.DataFrame(columns)
             if "timeseries" not in h5 or not isinstance(h5["timeseries"], h5py.Group):
                 raise CampaignError("missing group 'timeseries'", file=file, expected="a group 'timeseries' with one group per run")
             frames = []
@@ -169,6 +174,10 @@ def _prime_to_si(samples: pd.DataFrame, runs: pd.DataFrame, part) -> pd.DataFram
 
 
 def _remove_rigid_body_inertia(samples: pd.DataFrame, part) -> pd.DataFrame:
+    """Forces measured with the rigid-body inertia in them, in the water-on-hull sign convention:
+    the dynamometer between the PMM and the model reads F = τ_H − (M_RB ν̇ + C_RB(ν) ν) (Newton:
+    M_RB ν̇ + C_RB ν = τ_H + F_PMM, and the gauge reports −F_PMM), so an in-air run reads
+    −(M_RB ν̇ + C_RB ν).  The hydrodynamic force is τ_H = F + M_RB ν̇ + C_RB(ν) ν."""
     from shipid.kinetics import inertial_force, rigid_body_inertia_matrix
 
     M = rigid_body_inertia_matrix(part.mass, part.Ix, part.Iz, part.xG, part.zG)
@@ -178,5 +187,5 @@ def _remove_rigid_body_inertia(samples: pd.DataFrame, part) -> pd.DataFrame:
     out = samples.copy()
     for name, value in (("X", X), ("Y", Y), ("K", K), ("N", N)):
         if name in out.columns:
-            out[name] = out[name].to_numpy() - value
+            out[name] = out[name].to_numpy() + value
     return out

@@ -42,7 +42,11 @@ def validate_particulars(meta, labels: SourceLabels):
         if key not in meta:
             raise CampaignError("missing particular", file=labels.vessel, column=key, expected="a number (SI units)")
         value = meta[key]
-        if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(float(value)):
+        try:
+            finite = not isinstance(value, bool) and isinstance(value, (int, float)) and math.isfinite(float(value))
+        except OverflowError:
+            finite = False
+        if not finite:
             raise CampaignError(f"not a finite number: {value!r}", file=labels.vessel, column=key, expected="a finite number (SI units)")
         if key in Particulars.POSITIVE and value <= 0:
             raise CampaignError(f"must be positive, got {value!r}", file=labels.vessel, column=key, expected="a positive number")
@@ -108,7 +112,7 @@ def validate_runs(runs: pd.DataFrame, labels: SourceLabels) -> pd.DataFrame:
     return runs.set_index("run", drop=True)
 
 
-def validate_samples(samples: pd.DataFrame, runs: pd.DataFrame, labels: SourceLabels) -> pd.DataFrame:
+def validate_samples(samples: pd.DataFrame, runs: pd.DataFrame, labels: SourceLabels, prime: bool = False) -> pd.DataFrame:
     missing = [c for c in REQUIRED_SAMPLE_COLUMNS if c not in samples.columns]
     if missing:
         raise CampaignError("missing column", file=labels.samples, column=missing[0],
@@ -142,7 +146,9 @@ def validate_samples(samples: pd.DataFrame, runs: pd.DataFrame, labels: SourceLa
         bad = ~np.isfinite(values)
         if bad.any():
             i = int(np.flatnonzero(bad)[0])
-            raise CampaignError(f"not a finite number: {samples[column].iloc[i]!r}", file=labels.samples,
+            raw = samples[column].iloc[i]
+            what = "empty" if raw is None or (isinstance(raw, float) and raw != raw) else f"not a finite number: {raw!r}"
+            raise CampaignError(what, file=labels.samples,
                                 row=i + labels.row_offset, run=samples["run"].iloc[i], column=column,
                                 expected="a finite number in SI units")
         samples[column] = values
@@ -163,6 +169,7 @@ def validate_samples(samples: pd.DataFrame, runs: pd.DataFrame, labels: SourceLa
         if n < MIN_SAMPLES_PER_RUN:
             raise CampaignError(f"only {n} samples", file=labels.samples, run=run_id,
                                 expected=f"at least {MIN_SAMPLES_PER_RUN} samples per run")
+    _check_plausible(samples, runs, labels, prime)
     t = samples["t"].to_numpy()
     same_run = samples["run"].to_numpy()[1:] == samples["run"].to_numpy()[:-1]
     backwards = same_run & (np.diff(t) <= 0)
@@ -172,6 +179,38 @@ def validate_samples(samples: pd.DataFrame, runs: pd.DataFrame, labels: SourceLa
                             row=int(samples["_row"].iloc[j]) + labels.row_offset, run=samples["run"].iloc[j], column="t",
                             expected="strictly increasing time within each run")
     return samples.drop(columns=["_row"]).reset_index(drop=True)
+
+
+_ANGLE_LIMIT = 1.2  # rad (69°): beyond it an angle column most likely holds degrees
+
+
+def _check_plausible(samples, runs, labels, prime=False):
+    """Catch the usual unit slips: angles in degrees in a radian column, a run speed that its samples
+    contradict, a non-positive PMM frequency."""
+    for column in ("phi", "delta"):
+        if column in samples.columns:
+            values = samples[column].to_numpy()
+            big = np.abs(values) > _ANGLE_LIMIT
+            if big.any():
+                i = int(np.flatnonzero(big)[0])
+                raise CampaignError(f"{values[i]:g} rad is implausible (degrees in a radian column?)", file=labels.samples,
+                                    row=int(samples["_row"].iloc[i]) + labels.row_offset, run=samples["run"].iloc[i],
+                                    column=column, expected=f"radians, |{column}| <= {_ANGLE_LIMIT} (or a {column}_deg column)")
+    if "omega" in runs.columns:
+        bad = runs["omega"].notna() & ~(runs["omega"] > 0)
+        if bad.any():
+            raise CampaignError(f"omega = {runs.loc[bad, 'omega'].iloc[0]!r}", file=labels.runs, run=runs.index[bad][0],
+                                column="omega", expected="a positive angular frequency in rad/s, or blank")
+    if prime:
+        return  # prime velocities are ~1: the run speed is what makes them dimensional
+    speed = np.hypot(samples["u"].to_numpy(), samples["v"].to_numpy())
+    mean_speed = pd.Series(speed).groupby(samples["run"].to_numpy()).mean()
+    ratio = mean_speed / runs["U"].reindex(mean_speed.index)
+    off = (ratio < 0.7) | (ratio > 1.4)
+    if off.any():
+        run_id = ratio.index[off][0]
+        raise CampaignError(f"U = {runs.loc[run_id, 'U']:g} m/s but the samples move at {mean_speed[run_id]:.3g} m/s on average",
+                            file=labels.runs, run=run_id, column="U", expected="the carriage speed of the run in m/s")
 
 
 _NUMERIC_SAMPLE_COLUMNS = set(REQUIRED_SAMPLE_COLUMNS[1:]) | set(ROLL_COLUMNS) | set(ACCEL_COLUMNS) | set(CONTROL_COLUMNS)

@@ -27,19 +27,23 @@ _ADVICE = {
 def diagnose(problem, terms) -> dict:
     """Condition number and VIF of the scaled free parameters, warnings with advice."""
     G = problem.G  # unit diagonal: the (uncentred) correlation matrix of the weighted regressors
-    evals = np.linalg.eigvalsh(G)
+    evals, evecs = np.linalg.eigh(G)
     lo = max(evals.min(), 0.0)
     condition = float(np.sqrt(evals.max() / lo)) if lo > 0 else float("inf")
-    try:
-        inv = np.linalg.inv(G)
-        vif = np.diag(inv).copy()
-    except np.linalg.LinAlgError:
-        inv = np.linalg.pinv(G)
-        vif = np.full(len(G), np.inf)
+    # VIF_j = [G⁻¹]_jj from the eigen-decomposition; a parameter with weight in the null space
+    # (collinear with others exactly, to round-off) has an infinite VIF
+    null = evals <= 1e-12 * evals.max()
+    inv = (evecs[:, ~null] / evals[~null]) @ evecs[:, ~null].T
+    vif = np.diag(inv).copy()
+    in_null = np.sum(evecs[:, null] ** 2, axis=1) > 1e-8 if null.any() else np.zeros(len(G), dtype=bool)
+    vif[in_null] = np.inf
     free = problem.pmap.free
     vifs = {name: float(v) for name, v in zip(free, vif)}
     d = np.sqrt(np.abs(np.diag(inv)))
-    corr = inv / np.outer(d, d)
+    d[d == 0] = 1.0
+    corr = np.clip(inv / np.outer(d, d), -1.0, 1.0)
+    corr[in_null, :] = 0.0
+    corr[:, in_null] = 0.0
     pairs = []
     iu = np.triu_indices(len(free), 1)
     strong = np.abs(corr[iu]) > CORRELATION_WARN
@@ -48,7 +52,15 @@ def diagnose(problem, terms) -> dict:
     pairs.sort(key=lambda x: -abs(x[2]))
     by_name = {t.name: t for t in terms}
     warnings = []
-    weak = [n for n, v in vifs.items() if not np.isfinite(v) or v > VIF_WARN]
+    unidentifiable = [n for n, v in vifs.items() if not np.isfinite(v)]
+    if unidentifiable:
+        variables = sorted({v for n in unidentifiable for v in by_name[n].variables} & set(_ADVICE))
+        warnings.append(
+            f"{len(unidentifiable)} coefficient(s) cannot be determined from this campaign at all (exactly collinear "
+            "with others; their standard errors are infinite and their values arbitrary): " + ", ".join(unidentifiable)
+            + (f". Tests that would separate them: {'; '.join(_ADVICE[v] for v in variables)}." if variables else ".")
+            + " Fix or link them, or use ridge.")
+    weak = [n for n, v in vifs.items() if np.isfinite(v) and v > VIF_WARN]
     if weak:
         variables = sorted({v for n in weak for v in by_name[n].variables} & set(_ADVICE))
         advice = "; ".join(_ADVICE[v] for v in variables)

@@ -16,13 +16,37 @@ _RANK_TOL = 1e-12
 
 
 def _solve_psd(G, b, ridge=0.0):
-    """Solve (G + ridge I) x = b for a scaled PSD G; eigen-decomposition with a rank tolerance."""
+    """Solve (G + ridge I) x = b for a scaled PSD G; eigen-decomposition with a rank tolerance.
+
+    Returns the minimum-norm solution, the pseudo-inverse and the number of dropped directions.
+    """
     evals, evecs = np.linalg.eigh(G + ridge * np.eye(len(G)))
     keep = evals > _RANK_TOL * evals.max()
     inv = np.where(keep, 1.0 / np.where(keep, evals, 1.0), 0.0)
     x = evecs @ (inv * (evecs.T @ b))
     pinv = (evecs * inv) @ evecs.T
     return x, pinv, int(np.count_nonzero(~keep))
+
+
+def unidentified(G, tol: float = 1e-8) -> np.ndarray:
+    """Which scaled parameters have weight in the (numerical) null space of G: the campaign cannot
+    determine them, and their variance is unbounded (reported as infinite, not as σ²·pinv)."""
+    evals, evecs = np.linalg.eigh(G)
+    null = evals <= _RANK_TOL * evals.max()
+    if not null.any():
+        return np.zeros(len(G), dtype=bool)
+    return np.sum(evecs[:, null] ** 2, axis=1) > tol
+
+
+def _honest(cov, G):
+    """Covariance with infinite variance for parameters the data cannot determine."""
+    bad = unidentified(G)
+    if bad.any():
+        cov = cov.copy()
+        cov[bad, :] = np.nan
+        cov[:, bad] = np.nan
+        cov[bad, bad] = np.inf
+    return cov
 
 
 def _sigma2(problem, theta, q_eff):
@@ -57,7 +81,7 @@ class OLS(_Estimator):
         self.rank_deficiency_ = deficient
         self.sigma2_ = _sigma2(problem, theta, problem.q - deficient)
         self.coef_ = x
-        self.cov_ = self.sigma2_ * pinv
+        self.cov_ = _honest(self.sigma2_ * pinv, problem.G)
         return self
 
 
@@ -98,9 +122,10 @@ class Ridge(_Estimator):
         runs = list(stats)
         if len(runs) < 2:
             raise FitError("ridge cross-validation needs at least two runs")
-        k = min(self.folds, len(runs))
-        order = np.random.default_rng(self.seed).permutation(len(runs))
-        folds = [[runs[i] for i in order[j::k]] for j in range(k)]
+        from shipid.identify.validate import split_folds
+
+        strata = getattr(problem, "strata", None)
+        folds = split_folds(runs, self.folds, self.seed, strata=strata if strata and set(runs) <= set(strata) else None)
         scores = {}
         for a in self.alphas:
             total = 0.0

@@ -9,6 +9,7 @@ from scipy import stats
 from shipid.identify.diagnostics import diagnose
 from shipid.identify.estimators import OLS, ConstrainedLS
 from shipid.identify.metrics import dof_metrics
+from shipid.errors import FitError
 from shipid.identify.problem import LinearProblem, ParameterMap
 from shipid.identify.result import Coefficient, FitResult
 from shipid.models.base import Kinematics
@@ -43,22 +44,40 @@ def fit_model(campaign, model, estimator=None, *, fixed=None, links=None, reweig
     kin = Kinematics.from_campaign(campaign)
     all_fixed = dict(model.default_fixed(part, kin))
     unexcited = [n for n in _unexcited(design) if n not in all_fixed and n not in (fixed or {})]
+    if len(unexcited) == len([n for n in model.names if n not in all_fixed and n not in (fixed or {})]):
+        raise FitError("nothing in this campaign excites any term of the model (no motion?)")
     all_fixed.update({n: 0.0 for n in unexcited})
     all_fixed.update(fixed or {})
     pmap = ParameterMap.build(model.names, all_fixed, links)
     weights = {dof: 1.0 / max(float(np.mean(design.target[dof] ** 2)), 1e-300) for dof in model.dofs}
     problem = LinearProblem(design, pmap, weights)
+    strata = {run_id: (row["test_type"], round(float(row["U"]), 3)) for run_id, row in campaign.runs.iterrows()}
     if reweight:
         first = OLS(refine=1).fit(problem)
         residuals = problem.residuals(problem.theta(first.coef_))
         # floor: an exact fit (noise-free data) must not give infinite weights
         weights = {dof: 1.0 / max(float(np.mean(r**2)), 1e-20 / weights[dof]) for dof, r in residuals.items()}
         problem = problem.with_weights(weights)
+    problem.strata = strata
     if isinstance(estimator, ConstrainedLS):
         estimator.fit(problem, terms=model.terms)
     else:
         estimator.fit(problem)
     theta = problem.theta(estimator.coef_)
+    held_at_zero = []
+    for _ in range(len(model.dissipative_terms)):
+        # active set: a dissipative term with the wrong sign is held at 0 and the rest refitted
+        wrong = [n for n in model.dissipative_terms
+                 if n in pmap.free and theta[model.names.index(n)] > 0 and n not in (fixed or {})]
+        if not wrong:
+            break
+        held_at_zero += [(n, float(theta[model.names.index(n)])) for n in wrong]
+        all_fixed.update({n: 0.0 for n in wrong})
+        pmap = ParameterMap.build(model.names, all_fixed, links)
+        problem = LinearProblem(design, pmap, weights)
+        problem.strata = strata
+        estimator.fit(problem, terms=model.terms) if isinstance(estimator, ConstrainedLS) else estimator.fit(problem)
+        theta = problem.theta(estimator.coef_)
     matched = model.matched_fixed(dict(zip(model.names, theta)), part) if hasattr(model, "matched_fixed") else {}
     matched = {n: v for n, v in matched.items() if n not in (fixed or {})}
     if matched:
@@ -66,6 +85,7 @@ def fit_model(campaign, model, estimator=None, *, fixed=None, links=None, reweig
         all_fixed.update(matched)
         pmap = ParameterMap.build(model.names, all_fixed, links)
         problem = LinearProblem(design, pmap, weights)
+        problem.strata = strata
         if isinstance(estimator, ConstrainedLS):
             estimator.fit(problem, terms=model.terms)
         else:
@@ -73,6 +93,17 @@ def fit_model(campaign, model, estimator=None, *, fixed=None, links=None, reweig
         theta = problem.theta(estimator.coef_)
     cov = problem.covariance_theta(estimator.cov_)
     result = _result(campaign, model, design, problem, estimator, theta, cov, weights)
+    if hasattr(estimator, "alpha_") and estimator.cv_scores_ and estimator.alpha_ in (min(estimator.alphas), max(estimator.alphas)):
+        result.diagnostics["warnings"].append(f"the ridge penalty chosen ({estimator.alpha_:.3g}) is at the edge of the "
+                                              "searched range: widen `alphas`.")
+    if hasattr(estimator, "alpha_"):
+        result.diagnostics.setdefault("notes", []).append(
+            f"ridge penalty {estimator.alpha_:.3g} (relative, by cross-validation over runs): the intervals are those of the "
+            "shrunken estimate and leave out its bias.")
+    if held_at_zero:
+        result.diagnostics["warnings"].insert(0, "anti-damping held at 0 so that the model dissipates energy at low "
+                                              "speed: " + ", ".join(f"{n} came out {v:+.3g}" for n, v in held_at_zero)
+                                              + " (the campaign does not determine it; forced roll at low speed or a roll decay test would).")
     if unexcited:
         result.diagnostics["warnings"].insert(0, "nothing in this campaign excites " + ", ".join(unexcited)
                                               + ": they are set to 0 (add tests that vary their variables, or fix them from elsewhere).")
@@ -111,18 +142,26 @@ def _result(campaign, model, design, problem, estimator, theta, cov, weights) ->
     diag = diagnose(problem, model.terms)
     n_obs = problem.n_obs
     q = problem.q
+    at_bound = set(getattr(estimator, "active_", []))
+    # ridge shrinks: its effective number of parameters (trace of the hat matrix) enters AIC/BIC
+    q_eff = float(getattr(estimator, "effective_parameters_", q - len(at_bound)))
     tcrit = float(stats.t.ppf(0.975, max(n_obs - q, 1)))
-    se = np.sqrt(np.clip(np.diag(cov), 0.0, None))
+    with np.errstate(invalid="ignore"):
+        se = np.sqrt(np.clip(np.diag(cov), 0.0, None))
     coefficients = {}
     for i, (name, term) in enumerate(zip(model.names, model.terms)):
         if name in pmap.fixed:
             coefficients[name] = Coefficient(name, float(theta[i]), units[name], "fixed", group=term.group)
+        elif name in at_bound:
+            coefficients[name] = Coefficient(name, float(theta[i]), units[name], "at bound", group=term.group)
         elif name in pmap.links:
             coefficients[name] = Coefficient(name, float(theta[i]), units[name], "linked", stderr=float(se[i]),
                                              group=term.group, link=tuple(pmap.links[name]))
         else:
-            coefficients[name] = Coefficient(name, float(theta[i]), units[name], "fitted", stderr=float(se[i]),
-                                             ci95=(float(theta[i] - tcrit * se[i]), float(theta[i] + tcrit * se[i])),
+            finite = np.isfinite(se[i])
+            coefficients[name] = Coefficient(name, float(theta[i]), units[name], "fitted" if finite else "unidentified",
+                                             stderr=float(se[i]),
+                                             ci95=(float(theta[i] - tcrit * se[i]), float(theta[i] + tcrit * se[i])) if finite else None,
                                              group=term.group, vif=diag["vif"].get(name))
     residuals = problem.residuals(theta)
     metrics = {}
@@ -141,7 +180,7 @@ def _result(campaign, model, design, problem, estimator, theta, cov, weights) ->
         loglik += -0.5 * len(measured) * (np.log(2 * np.pi * max(s2_si, 1e-300)) + 1.0)
     statistics = {
         "n_obs": n_obs, "n_samples": design.n_samples, "n_free": q, "n_fixed": len(pmap.fixed), "n_linked": len(pmap.links),
-        "aic": float(2 * q - 2 * loglik), "bic": float(q * np.log(n_obs) - 2 * loglik),
+        "aic": float(2 * q_eff - 2 * loglik), "bic": float(q_eff * np.log(n_obs) - 2 * loglik), "effective_parameters": q_eff,
         "sigma": sigma, "weights": {d: float(w) for d, w in weights.items()},
     }
     settings = {

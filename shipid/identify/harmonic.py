@@ -33,8 +33,14 @@ def _prime_factor(dof, var, U, L, rho):
     return x / force
 
 
-def harmonic_derivatives(campaign) -> pd.DataFrame:
-    """One row per harmonic run (pure sway / yaw / roll without drift): its linear derivatives (prime)."""
+def harmonic_derivatives(campaign, forces: dict | None = None) -> pd.DataFrame:
+    """One row per harmonic run (pure sway / yaw / roll without drift): its linear derivatives (prime).
+
+    ``forces`` (dof -> array over the campaign's samples, SI) analyses those forces instead of the
+    measured ones — e.g. a fitted model's predictions, which puts the model through exactly the same
+    analysis as the tank data (the classic Kṗ of forced roll, for one, holds every moment in phase with
+    ṗ, hydrodynamic heel moments included, and is comparable only that way).
+    """
     part = campaign.particulars
     rows = []
     for run_id, info in campaign.runs.iterrows():
@@ -64,7 +70,7 @@ def harmonic_derivatives(campaign) -> pd.DataFrame:
         if kind != "pure_roll" and campaign.has_roll:
             dofs = dofs + ("K",)
         for dof in dofs:
-            F = s[dof].to_numpy()
+            F = s[dof].to_numpy() if forces is None else np.asarray(forces[dof])[sel]
             if dof == "K":
                 F = F + part.restoring_coefficient * np.sin(s["phi"].to_numpy())
             H = _phasor(t, F, omega) / Sx

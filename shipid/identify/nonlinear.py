@@ -43,6 +43,9 @@ class NonlinearLS:
 
         if self.parameter not in model.options:
             raise ModelSpecError(f"the {model.kind} model has no nonlinear parameter {self.parameter!r}")
+        if self.parameter == "decay" and model.options.get("low_speed") != "fit":
+            raise ModelSpecError("the decay constant only matters when the low-speed drag is fitted: "
+                                 "use the lagrangian model with low_speed='fit' (CLI: --low-speed fit)")
         inner = self.inner if self.inner is not None else OLS()
         profile = {}
 
@@ -78,4 +81,12 @@ class NonlinearLS:
         self.profile_ = dict(sorted(profile.items()))
         final.settings["estimator"] = self.settings()
         final.settings["nonlinear"] = {self.parameter: {"value": value, "stderr": self.stderr_, "bounds": list(self.bounds)}}
+        at_bound = min(abs(np.log(value) - lo), abs(np.log(value) - hi)) < 1e-3
+        if at_bound or not np.isfinite(self.stderr_) or self.stderr_ > abs(value):
+            final.diagnostics["warnings"].insert(0, f"the {self.parameter} constant is not determined by this campaign "
+                                                 f"({value:.4g} ± {self.stderr_:.3g}{', at the bound of its search' if at_bound else ''}): "
+                                                 "slow runs (U well below the service speed) or decay tests would determine it.")
+        final.diagnostics.setdefault("notes", []).append(
+            f"{self.parameter} = {value:.5g} ± {self.stderr_:.3g} by profile likelihood; the standard errors of the other "
+            "coefficients are conditional on it.")
         return final

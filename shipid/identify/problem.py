@@ -173,6 +173,17 @@ class LinearProblem:
         return float(sum(self.weights[d] * r @ r for d, r in self.residuals(theta).items()))
 
     def covariance_theta(self, cov_scaled: np.ndarray) -> np.ndarray:
-        """Covariance of θ from that of the scaled free parameters."""
+        """Covariance of θ from that of the scaled free parameters; coefficients that depend on an
+        undetermined parameter (infinite variance) keep an infinite variance and unknown covariances."""
         Ts = self.pmap.T / self.column_scale
-        return Ts @ cov_scaled @ Ts.T
+        bad = ~np.isfinite(np.diag(cov_scaled))
+        finite = np.where(np.isfinite(cov_scaled), cov_scaled, 0.0)
+        finite[bad, :] = 0.0
+        finite[:, bad] = 0.0
+        out = Ts @ finite @ Ts.T
+        if bad.any():
+            affected = np.any(Ts[:, bad] != 0, axis=1)
+            out[affected, :] = np.nan
+            out[:, affected] = np.nan
+            out[affected, affected] = np.inf
+        return out

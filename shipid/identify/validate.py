@@ -125,14 +125,22 @@ class ModelComparison:
 
 
 def compare_models(campaign, models: dict, estimator_factory=None, holdout: Holdout | None = None, folds: int = 5,
-                   seed: int = 0, progress=None, factories: dict | None = None) -> ModelComparison:
+                   seed: int = 0, progress=None, factories: dict | None = None, fixed=None, links=None) -> ModelComparison:
     """Fit each model on the training runs of each split, predict the held-out runs.
 
     models : name -> ManoeuvringModel; estimator_factory : () -> a fresh estimator (default OLS), or
-    ``factories`` : name -> such a factory, per model.
+    ``factories`` : name -> such a factory, per model; ``fixed`` / ``links`` as for :func:`fit_model`
+    (coefficient names a model does not have are skipped for that model).
     With ``holdout`` there is one split; otherwise ``folds``-fold over runs.  ``full_fits`` are the fits
     on all runs (for the hold-out: on the training runs), used for coefficient tables.
     """
+    unknown = [n for n in list(fixed or {}) + list(links or {}) if not any(n in m.names for m in models.values())]
+    if unknown:
+        from shipid.errors import ModelSpecError
+
+        raise ModelSpecError(f"coefficient {unknown[0]!r} is in none of the models compared")
+    if holdout is None and int(folds) < 2:
+        raise InputError(f"{folds} folds", column="--folds", expected="at least 2 folds")
     if holdout is not None:
         held = holdout.runs_of(campaign)
         if len(held) == len(campaign.runs):
@@ -140,6 +148,8 @@ def compare_models(campaign, models: dict, estimator_factory=None, holdout: Hold
                              expected="a subset of the runs")
         splits, scheme = [held], f"hold-out {holdout}"
     else:
+        if int(folds) > len(campaign.runs):
+            raise InputError(f"{folds} folds for {len(campaign.runs)} runs", column="--folds", expected=f"at most {len(campaign.runs)} folds")
         splits = split_folds(campaign.run_ids, folds, seed, strata=run_strata(campaign))
         scheme = f"{folds}-fold over runs (stratified by test type and speed)"
     comparison = ModelComparison(campaign, models, splits, scheme)
@@ -148,13 +158,15 @@ def compare_models(campaign, models: dict, estimator_factory=None, holdout: Hold
 
     for name, model in models.items():
         make = (factories or {}).get(name) or estimator_factory or OLS
+        own_fixed = {k: v for k, v in (fixed or {}).items() if k in model.names}
+        own_links = {k: v for k, v in (links or {}).items() if k in model.names}
         predicted = {dof: np.full(len(run_col), np.nan) for dof in campaign.dofs}
         train_pairs = {dof: ([], []) for dof in campaign.dofs}
         fits = []
         for held in splits:
             train = campaign.select(runs=held, exclude=True)
             test = campaign.select(runs=held)
-            result = fit_model(train, model, make())
+            result = fit_model(train, model, make(), fixed=own_fixed, links=own_links)
             fits.append(result)
             mask = np.isin(run_col, held)
             prediction = result.predict(test)
@@ -166,7 +178,7 @@ def compare_models(campaign, models: dict, estimator_factory=None, holdout: Hold
             if progress is not None:
                 progress.update(1)
         comparison.fits[name] = fits
-        comparison.full_fits[name] = fits[0] if holdout is not None else fit_model(campaign, model, make())
+        comparison.full_fits[name] = fits[0] if holdout is not None else fit_model(campaign, model, make(), fixed=own_fixed, links=own_links)
         if progress is not None and holdout is None:
             progress.update(1)
         held_mask = ~np.isnan(predicted[campaign.dofs[0]])

@@ -57,6 +57,9 @@ class AbkowitzModel(ManoeuvringModel):
         if unknown:
             raise TypeError(f"unknown option(s) for the abkowitz model: {sorted(unknown)}")
         opts.update({k: v for k, v in options.items() if v is not None})
+        for key, value in opts.items():
+            if not isinstance(value, bool):
+                raise TypeError(f"option {key} must be true or false, got {value!r}")
         return opts
 
     def _build_terms(self):

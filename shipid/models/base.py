@@ -149,6 +149,8 @@ class ManoeuvringModel:
 
     kind = "base"
     valid_at_low_speed = False
+    #: terms that must be ≤ 0 whatever the estimator (damping that keeps the model dissipative at low speed)
+    dissipative_terms: tuple = ()
 
     def __init__(self, dofs=("X", "Y", "K", "N"), **options):
         dofs = tuple(dofs)

@@ -83,6 +83,9 @@ class LagrangianModel(ManoeuvringModel):
 
     kind = "lagrangian"
     valid_at_low_speed = True
+    # at U → 0 only these remain to damp roll and the linear motions: a fit that makes one of them
+    # positive would put energy into the ship in DP, so every estimator holds them at ≤ 0
+    dissipative_terms = ("Kp", "Kppp", "Xlin", "Ylin", "Nlin")
 
     def _check_options(self, options):
         opts = {
@@ -93,9 +96,17 @@ class LagrangianModel(ManoeuvringModel):
         if unknown:
             raise TypeError(f"unknown option(s) for the lagrangian model: {sorted(unknown)}")
         opts.update({k: v for k, v in options.items() if v is not None or k == "decay"})
+        for key in ("rudder", "thrust", "heel"):
+            if not isinstance(opts[key], bool):
+                raise TypeError(f"option {key} must be true or false, got {opts[key]!r}")
+        if opts["decay"] is not None and (isinstance(opts["decay"], bool) or not isinstance(opts["decay"], (int, float))
+                                          or not opts["decay"] > 0):
+            raise ValueError(f"the decay constant must be a positive number (s/m), got {opts['decay']!r}")
         if opts["low_speed"] not in ("match", "set", "fit"):
             raise ValueError("low_speed must be 'match', 'set' or 'fit'")
         opts["transition"] = float(opts["transition"])
+        if not opts["transition"] > 0:
+            raise ValueError("the transition speed ratio must be positive")
         if opts["dihedral_x"] not in ("vvphiphi", "uvphiphi", "both"):
             raise ValueError("dihedral_x must be 'vvphiphi', 'uvphiphi' or 'both'")
         opts["time_constants"] = [float(x) for x in opts["time_constants"]]
@@ -185,7 +196,10 @@ class LagrangianModel(ManoeuvringModel):
         return terms
 
     def transform(self, k, particulars, ops=NumpyOps):
-        k.decay = ops.exp(-self.decay_constant(particulars) * k.U)
+        # a smooth speed (ε = 1 mm/s) inside the fade: e^(−aU) with U = |(u, v)| has no derivative at
+        # rest, which gradient-based optimal control (the casadi export) needs exactly there
+        smooth_U = ops.sqrt(k.u**2 + k.v**2 + 1e-6)
+        k.decay = ops.exp(-self.decay_constant(particulars) * smooth_U)
         return k
 
     def _known_text(self, dof):

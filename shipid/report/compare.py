@@ -104,15 +104,25 @@ def write_comparison_report(comparison, out_dir, harmonic=None, harmonic_summary
         # --- classic PMM analysis
         if harmonic is not None and not harmonic.empty:
             rep.heading("Classic PMM analysis: first-harmonic linear derivatives (prime)")
-            rep.text("In-phase and quadrature components of each harmonic run (pure sway, pure yaw, forced roll, no drift), "
-                     "beside the linear derivatives of each fitted model at the same speed (central differences about straight running).")
+            rep.text("In-phase and quadrature components of each harmonic run (pure sway, pure yaw, forced roll, no drift). "
+                     "Beside the tank values: the same analysis applied to each model's predicted forces for the same runs "
+                     "(like for like), and the model's linear derivatives about straight running at that speed (its Jacobian). "
+                     "The two model columns differ where nonlinear terms feed the first harmonic (large amplitudes) or, for "
+                     "forced roll, where hydrodynamic heel moments are in phase with ṗ.")
+            from shipid.identify.harmonic import harmonic_derivatives, summarise_harmonic
+
             rows = []
             vessels = {name: fit.to_vessel() for name, fit in comparison.full_fits.items()}
+            model_harmonics = {name: summarise_harmonic(harmonic_derivatives(campaign, fit.predict(campaign)))
+                               .set_index(["test_type", "U", "derivative"])["mean"]
+                               for name, fit in comparison.full_fits.items()}
             for _, r in harmonic_summary.iterrows():
                 row = {"test": r["test_type"], "U (m/s)": r["U"], "derivative": r["derivative"], "PMM harmonic": r["mean"],
                        "spread (std)": r["std"], "runs": r["runs"]}
+                key = (r["test_type"], r["U"], r["derivative"])
                 for name, vessel in vessels.items():
-                    row[name] = vessel.linear_derivatives(U=r["U"]).get(r["derivative"], np.nan)
+                    row[f"{name} (harmonic)"] = model_harmonics[name].get(key, np.nan)
+                    row[f"{name} (linear)"] = vessel.linear_derivatives(U=r["U"]).get(r["derivative"], np.nan)
                 rows.append(row)
             table = pd.DataFrame(rows)
             rep.table(table, float_format="{:.5g}")
