@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import json
+import sys
 from pathlib import Path
 
 from shipid.cli.common import RAW, add_model_options, estimator_factory, model_options, parse_assignments, parse_links
@@ -31,6 +32,8 @@ def fit_from_args(args, campaign=None):
     from shipid.models import model_for_campaign
 
     campaign = read_campaign(args.campaign) if campaign is None else campaign
+    if campaign.ignored_columns:
+        print("note: columns not used by the models: " + ", ".join(campaign.ignored_columns), file=sys.stderr)
     model = model_for_campaign(args.model, campaign, **model_options(args.model, args))
     estimator = estimator_factory(args, args.model)()
     return fit_model(campaign, model, estimator, fixed=parse_assignments(args.fix, "--fix"), links=parse_links(args.link))

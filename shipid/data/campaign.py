@@ -83,6 +83,7 @@ class Campaign:
     source: str = ""
     content_hash: str = ""
     forces_included_inertia: bool = False
+    ignored_columns: tuple = ()
 
     @property
     def has_roll(self) -> bool:

@@ -58,7 +58,11 @@ def build_campaign(meta: dict, runs: pd.DataFrame, samples: pd.DataFrame, labels
     samples, accel_source = derive_accelerations(samples, runs, method=derive)
     if flags["forces_include_inertia"]:
         samples = _remove_rigid_body_inertia(samples, particulars)
+    from shipid.data.validate import KNOWN_SAMPLE_COLUMNS
+
+    ignored = tuple(c for c in samples.columns if c not in KNOWN_SAMPLE_COLUMNS)
     return Campaign(
+        ignored_columns=ignored,
         particulars=particulars,
         runs=runs,
         samples=samples,

@@ -214,3 +214,6 @@ def _check_plausible(samples, runs, labels, prime=False):
 
 
 _NUMERIC_SAMPLE_COLUMNS = set(REQUIRED_SAMPLE_COLUMNS[1:]) | set(ROLL_COLUMNS) | set(ACCEL_COLUMNS) | set(CONTROL_COLUMNS)
+
+#: every time-series column shipid reads; others are kept in ``Campaign.samples`` but not used
+KNOWN_SAMPLE_COLUMNS = _NUMERIC_SAMPLE_COLUMNS | {"run", "phi_deg", "delta_deg"}

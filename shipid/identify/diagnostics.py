@@ -24,6 +24,13 @@ _ADVICE = {
 }
 
 
+def undetermined(coefficients) -> list:
+    """Fitted coefficients whose standard error exceeds their value (|t| < 1): the data are consistent
+    with zero, or with twice the value."""
+    return [n for n, c in coefficients.items()
+            if c.status == "fitted" and c.stderr is not None and np.isfinite(c.stderr) and abs(c.value) < c.stderr]
+
+
 def diagnose(problem, terms) -> dict:
     """Condition number and VIF of the scaled free parameters, warnings with advice."""
     G = problem.G  # unit diagonal: the (uncentred) correlation matrix of the weighted regressors

@@ -6,7 +6,7 @@ import datetime as _dt
 import numpy as np
 from scipy import stats
 
-from shipid.identify.diagnostics import diagnose
+from shipid.identify.diagnostics import diagnose, undetermined
 from shipid.identify.estimators import OLS, ConstrainedLS
 from shipid.identify.metrics import dof_metrics
 from shipid.errors import FitError
@@ -178,6 +178,10 @@ def _result(campaign, model, design, problem, estimator, theta, cov, weights) ->
         # models regressed in different units (SI, prime) compare on the same data
         s2_si = float(np.mean((measured - predicted) ** 2))
         loglik += -0.5 * len(measured) * (np.log(2 * np.pi * max(s2_si, 1e-300)) + 1.0)
+    weak = undetermined(coefficients)
+    if weak:
+        diag["warnings"].append(f"{len(weak)} fitted coefficient(s) have a standard error larger than their value (|t| < 1): "
+                                + ", ".join(weak) + ". Their terms could be left out, fixed, or determined by more tests.")
     statistics = {
         "n_obs": n_obs, "n_samples": design.n_samples, "n_free": q, "n_fixed": len(pmap.fixed), "n_linked": len(pmap.links),
         "aic": float(2 * q_eff - 2 * loglik), "bic": float(q_eff * np.log(n_obs) - 2 * loglik), "effective_parameters": q_eff,

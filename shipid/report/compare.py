@@ -33,6 +33,28 @@ def _example_runs(campaign, heldout_runs, n=3):
     return chosen
 
 
+def _worst_runs(comparison, n: int = 6) -> pd.DataFrame:
+    campaign = comparison.campaign
+    run_col = campaign.samples["run"].to_numpy()
+    held = comparison.heldout_mask
+    rows = []
+    for name in comparison.models:
+        per_run = []
+        for run_id in pd.unique(run_col[held]):
+            mask = run_col == run_id
+            row = {"model": name, "run": run_id, "test_type": campaign.runs.loc[run_id, "test_type"],
+                   "U (m/s)": float(campaign.runs.loc[run_id, "U"])}
+            for dof in campaign.dofs:
+                measured = campaign.column(dof)
+                err = measured[mask] - comparison.heldout_predictions[name][dof][mask]
+                row[f"{dof} NRMSE"] = float(np.sqrt(np.mean(err**2)) / max(np.ptp(measured), 1e-300))
+            row["worst"] = max(row[f"{d} NRMSE"] for d in campaign.dofs)
+            per_run.append(row)
+        per_run.sort(key=lambda r: -r["worst"])
+        rows += per_run[:n]
+    return pd.DataFrame(rows)
+
+
 def write_comparison_report(comparison, out_dir, harmonic=None, harmonic_summary=None) -> Path:
     """Write the report folder atomically; returns the path of report.html."""
     campaign = comparison.campaign
@@ -52,6 +74,13 @@ def write_comparison_report(comparison, out_dir, harmonic=None, harmonic_summary
                              for name, fit in comparison.full_fits.items()])
         rep.table(info, float_format="{:.5g}")
         summary.to_csv(tmp / "summary.csv", index=False)
+        # --- the held-out runs each model predicts worst
+        rep.heading("Held-out runs predicted worst", level=3)
+        rep.text("Per run: RMSE over the run divided by the campaign-wide spread of that DOF. A model that extrapolates "
+                 "(a speed or test type seen by no training run of its fold) shows up here.")
+        worst = _worst_runs(comparison)
+        rep.table(worst, float_format="{:.3g}")
+        worst.to_csv(tmp / "worst_heldout_runs.csv", index=False)
         # --- time series of held-out runs
         rep.heading("Held-out runs: measured and predicted forces")
         run_col = campaign.samples["run"].to_numpy()
