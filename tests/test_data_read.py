@@ -206,10 +206,11 @@ def test_unit_slips_are_caught(tmp_path, edit, column, match):
     assert info.value.column == column
 
 
-def test_ragged_row_is_reported_in_its_own_column(tmp_path, campaign_dir):
+@pytest.mark.parametrize("line", [1, 5])
+def test_ragged_row_is_reported_in_its_own_column(tmp_path, campaign_dir, line):
     lines = (campaign_dir / "timeseries.csv").read_text().splitlines()
-    lines[5] = lines[5] + ",99"
+    lines[line] = lines[line] + ",99"
     (campaign_dir / "timeseries.csv").write_text("\n".join(lines) + "\n")
-    with pytest.raises(CampaignError) as info:
+    with pytest.raises(CampaignError, match="fields where the header has") as info:
         read_campaign(campaign_dir)
-    assert "timeseries.csv" in str(info.value)
+    assert "timeseries.csv" in str(info.value) and info.value.row == line + 1

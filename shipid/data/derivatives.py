@@ -31,24 +31,28 @@ def dominant_frequency(t: np.ndarray, x: np.ndarray) -> float:
     return float(2 * np.pi * freqs[np.argmax(spectrum)])
 
 
-def _harmonic_derivative(t, x, omega):
+def _harmonic_derivative(t, X, omega):
+    """Analytic derivative of a constant + 3-harmonic least-squares fit at ω, for the columns of X
+    (n, k) at once; returns (derivatives (n, k), ok (k,) — whether the harmonic series describes each)."""
+    X = X.reshape(len(t), -1)
     cols = [np.ones_like(t)]
     dcols = [np.zeros_like(t)]
     for k in range(1, _N_HARMONICS + 1):
         w = k * omega
-        cols += [np.cos(w * t), np.sin(w * t)]
-        dcols += [-w * np.sin(w * t), w * np.cos(w * t)]
+        c, s = np.cos(w * t), np.sin(w * t)
+        cols += [c, s]
+        dcols += [-w * s, w * c]
     A = np.column_stack(cols)
-    # normal equations: the harmonic basis over whole periods is near-orthogonal, and a 7x7 solve
-    # avoids LAPACK's per-call overhead on hundreds of runs
-    coef = np.linalg.solve(A.T @ A, A.T @ x)
+    # normal equations: the harmonic basis over whole periods is near-orthogonal, and one 7x7 solve
+    # per run for all signals avoids LAPACK's per-call overhead on hundreds of runs
+    coef = np.linalg.solve(A.T @ A, A.T @ X)
     fit = A @ coef
-    spread = np.ptp(x)
-    residual = np.sqrt(np.mean((x - fit) ** 2))
+    spread = np.ptp(X, axis=0)
+    residual = np.sqrt(np.mean((X - fit) ** 2, axis=0))
     # a good harmonic description, or a steady signal (e.g. the drift velocity of a yaw-with-drift
     # run) whose fitted oscillation is within its noise: its derivative is then ≈ 0, as it should be
-    steady = np.ptp(fit) <= 4.0 * residual
-    ok = spread == 0 or residual <= _HARMONIC_TOLERANCE * spread or steady
+    steady = np.ptp(fit, axis=0) <= 4.0 * residual
+    ok = (spread == 0) | (residual <= _HARMONIC_TOLERANCE * spread) | steady
     return np.column_stack(dcols) @ coef, ok
 
 
@@ -99,18 +103,23 @@ def derive_accelerations(samples: pd.DataFrame, runs: pd.DataFrame, method: str 
             continue
         omega = omegas.get(run_id, np.nan)
         used = set()
-        for (v, a) in _PAIRS:
-            if v not in columns:
-                continue
-            x = columns[v][start:stop]
-            w = omega if np.isfinite(omega) and omega > 0 else dominant_frequency(t, x if np.ptp(x) > 0 else t)
-            d, ok = _harmonic_derivative(t, x, w) if w > 0 else (None, False)
-            if not ok:
-                d, how = _savgol_derivative(t, x)
-                used.add(how)
-            else:
+        names = [(v, a) for v, a in _PAIRS if v in columns]
+        X = np.column_stack([columns[v][start:stop] for v, _ in names])
+        if not (np.isfinite(omega) and omega > 0):
+            moving = X[:, int(np.argmax(np.ptp(X, axis=0)))]
+            omega = dominant_frequency(t, moving if np.ptp(moving) > 0 else t)
+        if omega > 0:
+            D, ok = _harmonic_derivative(t, X, omega)
+        else:
+            D, ok = np.zeros_like(X), np.zeros(X.shape[1], dtype=bool)
+        for j, (v, a) in enumerate(names):
+            if ok[j]:
+                derived[a][start:stop] = D[:, j]
                 used.add("harmonic")
-            derived[a][start:stop] = d
+            else:
+                d, how = _savgol_derivative(t, X[:, j])
+                derived[a][start:stop] = d
+                used.add(how)
         sources[run_id] = "+".join(sorted(used)) if used else "none"
     _savgol_many(t_all, columns, derived, savgol_runs, run_values, sources)
     for a, values in derived.items():
@@ -154,17 +163,16 @@ def _savgol_many(t_all, columns, derived, spans, run_values, sources):
         stops = np.array([stop for _, stop in group])
         first = starts[:, None] + np.arange(window)
         last = stops[:, None] - window + np.arange(window)
+        inside = np.zeros(len(t_all), dtype=bool)
+        for start, stop in group:
+            inside[start:stop] = True
         for v, a in _PAIRS:
             if v not in columns:
                 continue
             x = columns[v]
             full = np.convolve(x, coeffs, mode="same")
-            d_head = x[first] @ head.T
-            d_tail = x[last] @ tail.T
-            for i, (start, stop) in enumerate(group):
-                d = full[start:stop]
-                d[:half] = d_head[i]
-                d[-half:] = d_tail[i]
-                derived[a][start:stop] = d
+            derived[a][inside] = full[inside]
+            derived[a][first[:, :half]] = x[first] @ head.T
+            derived[a][last[:, window - half:]] = x[last] @ tail.T
         for start, stop in group:
             sources[run_values[start]] = "savgol"

@@ -91,16 +91,41 @@ def _read_folder(folder: Path):
 
 
 def _read_csv(file: Path, dtype: dict) -> pd.DataFrame:
+    import warnings
+
     try:
-        # index_col=False: a row with one field too many must not shift every column to the right
-        frame = pd.read_csv(file, dtype=dtype, skipinitialspace=True, engine="c", index_col=False)
+        with warnings.catch_warnings():
+            # a row with more fields than the header: pandas would drop the extra values with a warning
+            warnings.simplefilter("error", pd.errors.ParserWarning)
+            # index_col=False: such a row must not shift every column to the right either
+            frame = pd.read_csv(file, dtype=dtype, skipinitialspace=True, engine="c", index_col=False)
     except pd.errors.EmptyDataError:
         raise CampaignError("the file is empty", file=file, expected="a CSV file with a header row") from None
-    except (pd.errors.ParserError, UnicodeDecodeError, ValueError) as exc:
+    except (pd.errors.ParserWarning, pd.errors.ParserError) as exc:
+        if isinstance(exc, pd.errors.ParserError) and "Expected" not in str(exc):
+            raise CampaignError(f"cannot parse CSV: {str(exc).strip().splitlines()[0]}", file=file,
+                                expected="comma-separated values with a header row") from None
+        line, fields, header = _ragged_line(file)
+        raise CampaignError(f"{fields} fields where the header has {header}", file=file, row=line,
+                            expected="the same number of comma-separated fields in every row") from None
+    except (UnicodeDecodeError, ValueError) as exc:
         message = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
         raise CampaignError(f"cannot parse CSV: {message}", file=file, expected="comma-separated values with a header row") from None
     frame.columns = [str(c).strip() for c in frame.columns]
     return frame
+
+
+def _ragged_line(file: Path):
+    """(line number, fields, header fields) of the first row whose field count differs from the header's."""
+    import csv
+
+    with open(file, newline="", encoding="utf-8", errors="replace") as handle:
+        rows = csv.reader(handle)
+        header = len(next(rows, []))
+        for number, row in enumerate(rows, start=2):
+            if row and len(row) != header:
+                return number, len(row), header
+    return None, header, header
 
 
 def _read_hdf5(file: Path):
