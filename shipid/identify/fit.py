@@ -57,13 +57,16 @@ def fit_model(campaign, model, estimator=None, *, fixed=None, links=None, reweig
         residuals = problem.residuals(problem.theta(first.coef_))
         # floor: an exact fit (noise-free data) must not give infinite weights
         weights = {dof: 1.0 / max(float(np.mean(r**2)), 1e-20 / weights[dof]) for dof, r in residuals.items()}
-        problem = problem.with_weights(weights)
-    problem.strata = strata
-    if isinstance(estimator, ConstrainedLS):
-        estimator.fit(problem, terms=model.terms)
-    else:
-        estimator.fit(problem)
-    theta = problem.theta(estimator.coef_)
+    grams = problem._grams  # per-DOF Gram matrices: every re-solve below reuses them
+
+    def solve(fixed_now):
+        pm = ParameterMap.build(model.names, fixed_now, links)
+        pr = LinearProblem(design, pm, weights, _grams=grams)
+        pr.strata = strata
+        estimator.fit(pr, terms=model.terms) if isinstance(estimator, ConstrainedLS) else estimator.fit(pr)
+        return pm, pr, pr.theta(estimator.coef_)
+
+    pmap, problem, theta = solve(all_fixed)
     held_at_zero = []
     for _ in range(len(model.dissipative_terms)):
         # active set: a dissipative term with the wrong sign is held at 0 and the rest refitted
@@ -73,24 +76,13 @@ def fit_model(campaign, model, estimator=None, *, fixed=None, links=None, reweig
             break
         held_at_zero += [(n, float(theta[model.names.index(n)])) for n in wrong]
         all_fixed.update({n: 0.0 for n in wrong})
-        pmap = ParameterMap.build(model.names, all_fixed, links)
-        problem = LinearProblem(design, pmap, weights)
-        problem.strata = strata
-        estimator.fit(problem, terms=model.terms) if isinstance(estimator, ConstrainedLS) else estimator.fit(problem)
-        theta = problem.theta(estimator.coef_)
+        pmap, problem, theta = solve(all_fixed)
     matched = model.matched_fixed(dict(zip(model.names, theta)), part) if hasattr(model, "matched_fixed") else {}
     matched = {n: v for n, v in matched.items() if n not in (fixed or {})}
     if matched:
         # coefficients set from the fitted ones (the low-speed drag): fix them and solve once more
         all_fixed.update(matched)
-        pmap = ParameterMap.build(model.names, all_fixed, links)
-        problem = LinearProblem(design, pmap, weights)
-        problem.strata = strata
-        if isinstance(estimator, ConstrainedLS):
-            estimator.fit(problem, terms=model.terms)
-        else:
-            estimator.fit(problem)
-        theta = problem.theta(estimator.coef_)
+        pmap, problem, theta = solve(all_fixed)
     cov = problem.covariance_theta(estimator.cov_)
     result = _result(campaign, model, design, problem, estimator, theta, cov, weights)
     if hasattr(estimator, "alpha_") and estimator.cv_scores_ and estimator.alpha_ in (min(estimator.alphas), max(estimator.alphas)):
