@@ -121,3 +121,16 @@ def test_fitted_lagrangian_damping_dissipates(fitted_vessels, seed):
         f = vessel.forces(states)
         power = np.einsum("ij,ij->i", states, f)
         assert np.all(power <= 1e-9 * np.abs(f).max())
+
+
+def test_beam_and_astern_flow_give_physical_surge_loads(fitted_vessels):
+    """DP current loads from the Lagrangian model: no surge force in a pure beam flow, and surge drag
+    along the flow (opposing the hull's motion through the water) from ahead and from astern."""
+    lag = fitted_vessels["lagrangian"]
+    for speed in (0.25, 0.5, 1.0, 1.5):
+        beam = lag.forces(np.array([0.0, speed, 0.0, 0.0]))
+        assert abs(beam[0]) <= 1e-9 * abs(beam[1])
+        for angle in np.radians([0.0, 30.0, 60.0, 120.0, 150.0, 180.0]):
+            u = speed * np.cos(angle)
+            x = lag.forces(np.array([u, speed * np.sin(angle), 0.0, 0.0]))[0]
+            assert np.sign(x) == -np.sign(u)

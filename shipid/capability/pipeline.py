@@ -53,7 +53,7 @@ def _load_inputs(opts, base_dir):
     return layout, vessel, hull
 
 
-def _study(opts, method, layout, vessel, hull, waves_override=None):
+def _study(opts, method, layout, vessel, hull, waves_override=None, base_dir=None):
     from shipid.capability.loads import build_environment
     from shipid.capability.sweep import CapabilityStudy
 
@@ -79,8 +79,11 @@ def _study(opts, method, layout, vessel, hull, waves_override=None):
     label = {"vessel": getattr(getattr(vessel, "particulars", None), "name", None), "thrusters": layout.source,
              "current_model": type(env.current).__name__, "wind_model": type(env.wind).__name__,
              "drift_model": type(env.drift).__name__ if env.drift is not None else None, "waves": str(env.waves)}
+    files = {"thrusters": layout.source}
+    if opts.get("vessel"):
+        files["vessel"] = str(Path(base_dir) / opts["vessel"]) if base_dir is not None else opts["vessel"]
     return CapabilityStudy(layout, env, method, currents, step, bool(opts.get("failures", False)), float(opts.get("tol", 0.01)),
-                           float(opts.get("v_max", 60.0)), float(hull.get("L", "yaw normalisation")), True, label)
+                           float(opts.get("v_max", 60.0)), float(hull.get("L", "yaw normalisation")), True, label, files)
 
 
 def _train(opts, layout, vessel, hull, scheduler):
@@ -114,7 +117,7 @@ def run_capability(opts: dict, base_dir, out_dir, progress=True) -> dict:
     out_dir = Path(out_dir)
     scheduler = opts.get("scheduler") or None
     summaries = {}
-    studies = [(m, _study(opts, m, layout, vessel, hull)) for m in methods]     # validate everything first
+    studies = [(m, _study(opts, m, layout, vessel, hull, base_dir=base_dir)) for m in methods]     # validate everything first
     for method, study in studies:
         target = out_dir if len(methods) == 1 else out_dir / method
         result = run_study(study, scheduler=scheduler, cache_dir=target / ".cases", progress=progress)

@@ -35,6 +35,7 @@ class CapabilityStudy:
     length: float = 100.0               # Lpp, m (yaw normalisation, ventilation)
     details: bool = True                # allocation and load tables at the limit
     label: dict = field(default_factory=dict)
+    input_files: dict = field(default_factory=dict)   # role -> path of a file the study reads (cache key)
 
     def directions(self) -> np.ndarray:
         return np.arange(0.0, 360.0 - 1e-9, self.step_deg)
@@ -206,18 +207,58 @@ def _summary(study, cap: pd.DataFrame, cases) -> dict:
     return out
 
 
+def _file_hash(path) -> str | None:
+    import hashlib
+    from pathlib import Path
+
+    if path is None:
+        return None
+    try:
+        return hashlib.sha256(Path(path).read_bytes()).hexdigest()
+    except OSError:
+        return None
+
+
+def _env_settings(env) -> dict:
+    """repr of every environment / load setting; a model built from a vessel file is keyed by that file's hash."""
+    from dataclasses import fields, is_dataclass
+
+    out = {}
+    for f in fields(env):
+        value = getattr(env, f.name)
+        if value is None or isinstance(value, (str, int, float, bool)) or is_dataclass(value):
+            out[f.name] = repr(value)
+        else:                                  # e.g. ModelCurrent: holds a vessel object (its file is hashed)
+            out[f.name] = type(value).__name__
+    return out
+
+
+def study_key(study: CapabilityStudy) -> str:
+    """SHA-256 of everything a study's results depend on: input files' bytes, settings, version."""
+    import hashlib
+    import json
+
+    import shipid
+
+    files = dict(study.input_files)
+    if study.layout.source and "thrusters" not in files:
+        files["thrusters"] = study.layout.source
+    payload = {"files": {k: _file_hash(v) for k, v in sorted(files.items())}, "layout": repr(study.layout),
+               "env": _env_settings(study.environment), "method": study.method,
+               "currents": [repr(float(c)) for c in study.currents], "headings": [repr(float(x)) for x in study.directions()],
+               "failures": study.failures, "tol": repr(study.tol), "v_max": repr(study.v_max),
+               "length": repr(study.length), "details": study.details, "version": shipid.__version__}
+    text = json.dumps(payload, sort_keys=True, default=repr)
+    return hashlib.sha256(text.encode("utf-8")).hexdigest()
+
+
 def run_study(study: CapabilityStudy, scheduler=None, cache_dir=None, progress=True) -> CapabilityResult:
     cases = study.cases()
     tasks = [{"study": study, "case": c} for c in cases]
     keys = None
     if cache_dir is not None:
-        base = {"method": study.method, "currents": list(study.currents), "step": study.step_deg,
-                "tol": study.tol, "v_max": study.v_max, "details": study.details, "layout": repr(study.layout),
-                "env": repr(study.environment.__dict__.get("waves")), "label": study.label,
-                "env_models": [type(study.environment.wind).__name__, repr(study.environment.wind)[:400],
-                               type(study.environment.current).__name__, type(study.environment.drift).__name__,
-                               study.environment.dynamic_factor, study.environment.tp]}
-        keys = [task_key({**base, "case": c.name, "failed": sorted(c.failed)}) for c in cases]
+        base = study_key(study)
+        keys = [task_key({"study": base, "case": c.name, "failed": sorted(c.failed)}) for c in cases]
     results = run_tasks(run_case, tasks, scheduler=scheduler, progress=progress, cache_dir=cache_dir, keys=keys)
     cap = pd.DataFrame([r for res in results for r in res["rows"]])
     alloc = pd.DataFrame([r for res in results for r in res["allocation"]])

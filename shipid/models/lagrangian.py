@@ -19,7 +19,10 @@ Extensions beyond the paper, each an option:
 * ``heel``: heeled-hull resistance u²φ² in X, asymmetry and roll-rate lift u²φ, v²φ, |u|p in Y, K and N
   (the Son & Nomoto Xφφ, Yφ, Yvvφ, Yp terms in dimensional form).
 In the lift terms u enters as |u| (identical at forward speed) so that a current from astern still gives
-lift that opposes the cross flow; surge drag is |u|u so it opposes the motion both ways.
+lift that opposes the cross flow; surge drag is |u|u so it opposes the motion both ways; the longitudinal
+component of the lift (Xvv, Xrr, Xvr, Xvvφφ) carries σ(u) = u/√(u² + u_t²), u_t = ``transition``·U0, which is
+1 to within 1.5 % at PMM speeds and makes it fade in a beam current and act along the flow from astern
+(DP current loads).
 """
 from __future__ import annotations
 
@@ -77,7 +80,7 @@ class LagrangianModel(ManoeuvringModel):
         half the nominal speed and the set term does not bias the forward-speed fit (at 1 m/s in DP it
         still gives most of its value).
     time_constants : (T_u, T_v, T_r) in s for ``low_speed="set"``.
-    transition : U_t / U0 for ``low_speed="match"``.
+    transition : U_t / U0, the transition speed of ``low_speed="match"`` and of σ(u).
     dihedral_x : "vvphiphi" (the derivation's v²φ²), "uvphiphi" (eq. 29 as printed) or "both".
     """
 
@@ -126,9 +129,12 @@ class LagrangianModel(ManoeuvringModel):
         terms += [
             _t("Xauu", "X", "|u|u", {"u": 2}, lambda k, o: o.abs(k.u) * k.u, "lift and drag", -1),
             _t("Xuuu", "X", "u³", {"u": 3}, lambda k, o: k.u**3, "lift and drag"),
-            _t("Xvv", "X", "v²", {"v": 2}, lambda k, o: k.v**2, "lift and drag"),
-            _t("Xrr", "X", "r²", {"r": 2}, lambda k, o: k.r**2, "lift and drag"),
-            _t("Xvr", "X", "v r", {"v": 1, "r": 1}, lambda k, o: k.v * k.r, "lift and drag"),
+            # the longitudinal component of the hull's lift follows the longitudinal flow: σ(u) =
+            # u/√(u² + u_t²) is 1 to within 1.5 % at PMM speeds (the paper's v², r², v r), fades in a
+            # beam current and turns with the flow from astern (DP current loads)
+            _t("Xvv", "X", "σ(u) v²", {"v": 2}, lambda k, o: k.v**2 * k.sigma_u, "lift and drag"),
+            _t("Xrr", "X", "σ(u) r²", {"r": 2}, lambda k, o: k.r**2 * k.sigma_u, "lift and drag"),
+            _t("Xvr", "X", "σ(u) v r", {"v": 1, "r": 1}, lambda k, o: k.v * k.r * k.sigma_u, "lift and drag"),
             _t("Xuvv", "X", "u v²", {"u": 1, "v": 2}, lambda k, o: k.u * k.v**2, "lift and drag"),
             _t("Xurv", "X", "u r v", {"u": 1, "r": 1, "v": 1}, lambda k, o: k.u * k.r * k.v, "lift and drag"),
             _t("Xurr", "X", "u r²", {"u": 1, "r": 2}, lambda k, o: k.u * k.r**2, "lift and drag"),
@@ -153,7 +159,7 @@ class LagrangianModel(ManoeuvringModel):
         # --- roll as dihedral (eqs. 21-27)
         if roll:
             if self.options["dihedral_x"] in ("vvphiphi", "both"):
-                terms.append(_t("Xvvphiphi", "X", "v² φ²", {"v": 2, "phi": 2}, lambda k, o: k.v**2 * k.phi**2, "dihedral"))
+                terms.append(_t("Xvvphiphi", "X", "σ(u) v² φ²", {"v": 2, "phi": 2}, lambda k, o: k.v**2 * k.phi**2 * k.sigma_u, "dihedral"))
             if self.options["dihedral_x"] in ("uvphiphi", "both"):
                 terms.append(_t("Xuvphiphi", "X", "u v φ²", {"u": 1, "v": 1, "phi": 2}, lambda k, o: k.u * k.v * k.phi**2, "dihedral"))
             for d in side:
@@ -200,6 +206,8 @@ class LagrangianModel(ManoeuvringModel):
         # rest, which gradient-based optimal control (the casadi export) needs exactly there
         smooth_U = ops.sqrt(k.u**2 + k.v**2 + 1e-6)
         k.decay = ops.exp(-self.decay_constant(particulars) * smooth_U)
+        u_t = self.options["transition"] * particulars.U0
+        k.sigma_u = k.u / ops.sqrt(k.u**2 + u_t**2)  # smooth sign of u, ±1 above the transition speed
         return k
 
     def _known_text(self, dof):

@@ -50,6 +50,22 @@ class PolytopeSet:
             cr = np.cross(dirs[a][:, None, :], dirs[b][None, :, :]).reshape(-1, 3)
             cand.append(cr)
         cand.extend(np.asarray(p)[None, :] for p in plane_normals)
+        # a set of lower dimension (only tunnels left, one propeller, nothing at all): its H-form needs the
+        # normals of the orthogonal complement of its span (support 0 on both sides) and, inside the span,
+        # the normals orthogonal to each edge and to the complement
+        alldirs = np.vstack(dirs) if dirs else np.zeros((0, 3))
+        if len(alldirs):
+            _, sv, vt = np.linalg.svd(alldirs)
+            rank = int(np.sum(sv > 1e-9 * max(sv.max(initial=0.0), 1.0)))
+        else:
+            vt, rank = np.eye(3), 0
+        self.rank = rank
+        comp = vt[rank:] if rank < 3 else np.zeros((0, 3))
+        if rank < 3:
+            for u in comp:
+                cand.append(np.cross(alldirs, u[None, :]) if len(alldirs) else np.zeros((0, 3)))
+            if rank == 1:
+                cand.append(vt[:1])
         cand = np.vstack(cand) if cand else np.zeros((0, 3))
         norm = np.linalg.norm(cand, axis=1)
         cand = cand[norm > 1e-9] / norm[norm > 1e-9, None]
@@ -63,7 +79,13 @@ class PolytopeSet:
             hits = (cand @ v.T) >= sup[:, k:k + 1] - tol
             cnt = hits.sum(axis=1)
             dim += np.where((cnt == len(v)) & (len(v) >= 3), 2, np.minimum(cnt - 1, 1))
-        keep = dim >= 2
+        keep = dim >= min(2, max(rank - 1, 0))
+        if rank < 3:
+            # facets inside the span: normals in the span (no component along the complement)
+            keep &= np.linalg.norm(cand @ comp.T, axis=1) < 1e-9
+            cand = np.vstack([cand[keep], comp, -comp])
+            sup = np.vstack([sup[keep], np.zeros((2 * len(comp), sup.shape[1]))])
+            keep = np.ones(len(cand), bool)
         normals, support = cand[keep], sup[keep]
         # merge duplicate normals (same direction from different edge pairs)
         key = np.round(normals, 9)
@@ -88,51 +110,55 @@ class PolytopeSet:
 _CHUNK = 1 << 21   # elements of an (F, M) work array kept in cache-sized pieces
 
 
-def first_exit(normals, h, c, w, d, tol, dtype=np.float32):
+PARALLEL = 1e-10   # |n·w| ≤ PARALLEL·|w| (and |n·d| ≤ PARALLEL·|d|): the path runs along the facet
+
+
+def first_exit(normals, h, c, w, d, tol):
     """First s ≥ 0 where c + s w + s² d leaves {τ: n·τ ≤ h}; −1 where it starts outside; inf if never.
 
     normals (F, 3); h (F,) or (F, M); c, w, d (M, 3) (d None for a straight path); tol scalar or (M,).
     Returns (s (M,), binding facet index (M,)).
 
-    Per facet, g(s) = a s² + b s + γ with γ = n·c − h ≤ 0 inside; the exit root is
-    s_f = 2γ/(−b − √D), D = b² − 4aγ, so 1/s_f = (b + √D)/(−2γ), which is > 0 exactly for the facets the
-    path crosses outwards (D < 0: never).  The exit is 1/max_f(1/s_f): one fused pass, no division
-    by b, and the work runs in float32 on (M, F) rows (relative error ~1e-6, far below 0.01 m/s).
+    Per facet, g(s) = a s² + b s + γ with γ = n·c − h ≤ 0 inside.  All in float64.  A facet the path runs
+    along (|b| ≤ PARALLEL·|w|, |a| ≤ PARALLEL·|d|) is no constraint; a start within ``tol`` of a facet
+    counts as on it (γ = 0).  For γ < 0 the exit root is s_f = 2γ/(−b − √D), D = b² − 4aγ, i.e.
+    1/s_f = (b + √D)/(−2γ) (> 0 exactly for the facets the path crosses outwards); for γ = 0 the exit is
+    at 0 when b > 0 (or b = 0 < a), at −b/a when b < 0 < a, never otherwise.
     """
     m = len(c)
     out_s = np.empty(m)
     out_k = np.empty(m, dtype=np.int64)
-    nt = np.ascontiguousarray(normals.T, dtype=dtype)
+    nt = np.ascontiguousarray(np.asarray(normals, float).T)
+    if nt.shape[1] == 0:
+        return np.full(m, np.inf), np.zeros(m, dtype=np.int64)
     step = max(1, _CHUNK // max(len(normals), 1))
     for lo in range(0, m, step):
         sl = slice(lo, min(m, lo + step))
-        hh = (h[None, :] if h.ndim == 1 else h[:, sl].T).astype(dtype, copy=False)
-        gam = c[sl].astype(dtype) @ nt
-        gam -= hh
-        outside = gam.max(axis=1) > (tol if np.ndim(tol) == 0 else tol[sl])
-        # a start within ``tol`` of a facet counts as on it (γ = 0): leaving outwards through it is an
-        # exit at s = 0, moving inwards is no constraint.  Without the clamp a start just outside a facet
-        # by less than tol (the hand-over point between two pieces of a union) would ignore that facet.
+        hh = h[None, :] if h.ndim == 1 else h[:, sl].T
+        gam = c[sl] @ nt - hh
+        tl = tol if np.ndim(tol) == 0 else np.asarray(tol)[sl, None]
+        outside = gam.max(axis=1) > (tol if np.ndim(tol) == 0 else np.asarray(tol)[sl])
+        gam[gam > -(tl * 1e-3)] = 0.0
         np.minimum(gam, 0.0, out=gam)
-        b = w[sl].astype(dtype) @ nt
-        np.multiply(gam, -2.0 if d is not None else -1.0, out=gam)      # gam := −2γ (or −γ) ≥ 0 inside
+        wn = np.linalg.norm(w[sl], axis=1)[:, None]
+        b = w[sl] @ nt
+        b[np.abs(b) <= PARALLEL * wn] = 0.0
         if d is None:
-            np.maximum(b, 0.0, out=b)                                  # (b + |b|)/2
-            with np.errstate(divide="ignore", invalid="ignore"):
-                inv = np.divide(b, gam, out=b)
+            a = np.zeros_like(b)
         else:
-            a = d[sl].astype(dtype) @ nt
-            disc = b * b
-            disc += 2.0 * a * gam                                      # D = b² − 4aγ (gam holds −2γ)
-            bad = disc < 0
-            np.sqrt(np.maximum(disc, 0.0, out=disc), out=disc)
-            b += disc
-            with np.errstate(divide="ignore", invalid="ignore"):
-                inv = np.divide(b, gam, out=b)
-            inv[bad] = 0.0
-        inv[~np.isfinite(inv)] = 0.0                                   # γ = 0 (on a facet) with b ≤ 0
+            dn = np.linalg.norm(d[sl], axis=1)[:, None]
+            a = d[sl] @ nt
+            a[np.abs(a) <= PARALLEL * dn] = 0.0
+        on = gam == 0.0
+        with np.errstate(divide="ignore", invalid="ignore"):
+            disc = b * b - 4.0 * a * gam
+            inv = (b + np.sqrt(np.maximum(disc, 0.0))) / (-2.0 * gam)
+            inv = np.where(disc < 0, 0.0, inv)
+            inv_on = np.where((b > 0) | ((b == 0) & (a > 0)), np.inf, np.where((b < 0) & (a > 0), a / -b, 0.0))
+        inv = np.where(on, inv_on, inv)
+        inv[np.isnan(inv)] = 0.0
         k = np.argmax(inv, axis=1)
-        best = inv[np.arange(inv.shape[0]), k].astype(np.float64)
+        best = inv[np.arange(inv.shape[0]), k]
         with np.errstate(divide="ignore"):
             sv = np.where(best > 0, 1.0 / best, np.inf)
         out_s[sl] = np.where(outside, -1.0, sv)
@@ -258,4 +284,48 @@ class AttainableSet:
             active[:] = False
             active[idx[moved]] = np.isfinite(best[idx[moved]]) & (best[idx[moved]] < s_max)
         best = np.where(np.isfinite(best), np.minimum(best, s_max), s_max)
+        best = self._verify(best, c, w, d, beta, outer, s_max)
         return best, combo_at, facet_at
+
+    def _inside(self, s, c, w, d, beta, outer, rows):
+        tau = c[rows] + s[:, None] * w[rows] + (s ** 2)[:, None] * d[rows]
+        b = beta if beta.ndim == 1 else beta[rows]
+        return self.margin(tau, b, outer=outer) <= 1e-9 * self.scale
+
+    def _verify(self, best, c, w, d, beta, outer, s_max, dv=1e-4):
+        """Check each exit in float64: held just below it (in V, by ``dv`` m/s), not held just above.
+
+        Where the check fails (a spurious exit, a missed hand-over between pieces) the limit is found
+        again on the membership test alone: a scan in V from 0 to the first failing point, then bisection.
+        """
+        rows = np.flatnonzero((best > 0) & (best < s_max))
+        if rows.size == 0:
+            return best
+        v = np.sqrt(best[rows])
+        below = self._inside(np.maximum(v - dv, 0.0) ** 2, c, w, d, beta, outer, rows)
+        above = self._inside((v + dv) ** 2, c, w, d, beta, outer, rows)
+        bad = rows[~below | above]
+        if bad.size == 0:
+            return best
+        best = best.copy()
+        v_max = float(np.sqrt(s_max))
+        grid = np.linspace(0.0, v_max, int(np.ceil(v_max / 0.05)) + 1)
+        for r in bad:
+            rr = np.full(grid.size, r)
+            ok = self._inside(grid ** 2, c, w, d, beta, outer, rr)
+            if not ok[0]:
+                best[r] = -1.0
+                continue
+            if ok.all():
+                best[r] = s_max
+                continue
+            j = int(np.argmin(ok))
+            lo, hi = grid[j - 1], grid[j]
+            while hi - lo > 1e-7 * max(hi, 1.0):
+                mid = 0.5 * (lo + hi)
+                if self._inside(np.array([mid * mid]), c, w, d, beta, outer, np.array([r]))[0]:
+                    lo = mid
+                else:
+                    hi = mid
+            best[r] = lo * lo
+        return best
