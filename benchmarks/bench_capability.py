@@ -79,6 +79,28 @@ def main():
     full_brute = brute * 360 * 3 * len(cases)
     print(f"full workload by brute force (extrapolated): {full_brute:.0f} s; "
           f"one LP feasibility solve {lp * 1e3:.2f} ms vs {1e6 * kern:.0f} us for a whole exact limit")
+    details_benchmark(layout, hull)
+
+
+def details_benchmark(layout, hull):
+    """Allocation tables at the limit (``--failures --step 1``): binding-facet read-off vs the two-pass LP."""
+    from shipid.capability import limits
+    from shipid.capability.sweep import CapabilityStudy, run_study
+
+    env = build_environment(hull, current="dnv", waves="wind-sea", drift="paper")
+    study = CapabilityStudy(layout, env, "cppp", (0.0, 0.5, 1.0), 1.0, True, 0.01, 60.0, float(hull.get("L")), True)
+    times = {}
+    real = limits.facet_allocation
+    for label, fn in (("facet read-off (LP only where needed)", real), ("two-pass LP everywhere", lambda *a, **k: None)):
+        limits.facet_allocation = fn
+        try:
+            t0 = time.perf_counter()
+            run_study(study, progress=False)
+            times[label] = time.perf_counter() - t0
+        finally:
+            limits.facet_allocation = real
+    for label, t in times.items():
+        print(f"sweep with allocation tables, --failures --step 1, 3 currents: {t:.1f} s ({label})")
 
 
 if __name__ == "__main__":

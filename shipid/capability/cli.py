@@ -36,8 +36,8 @@ def register(subparsers) -> argparse.ArgumentParser:
     p.add_argument("vessel", nargs="?", help="vessel file (models/NAME.vessel.json)")
     p.add_argument("--thrusters", help="thruster layout TOML ([[thruster]], optional [hull])")
     p.add_argument("--method", choices=["cppp", "dnv-l1"], default="cppp")
-    p.add_argument("--current", default="0,0.5,1.0", help="current speeds for cppp, m/s (default 0,0.5,1.0)")
-    p.add_argument("--waves", default="wind-sea", help="wind-sea (Hs = 0.21 V²/g, default) | none | Hs in m")
+    p.add_argument("--current", default=None, help="current speeds for cppp, m/s (default 0,0.5,1.0)")
+    p.add_argument("--waves", default=None, help="wind-sea (Hs = 0.21 V²/g, default) | none | Hs in m")
     p.add_argument("--tp", type=float, default=None, help="peak period for a fixed Hs, s (default Pierson–Moskowitz)")
     p.add_argument("--step", type=float, default=10.0, help="heading step, deg (default 10)")
     p.add_argument("--failures", action="store_true", help="also every single thruster and redundancy group failure")
@@ -76,13 +76,18 @@ def run(args) -> int:
     if not args.thrusters:
         raise InputError("no thruster file", column="thrusters", expected="--thrusters FILE.toml")
     opts = {"vessel": args.vessel, "thrusters": args.thrusters, "method": args.method,
-            "currents": _floats(args.current, "current"), "waves": args.waves, "tp": args.tp, "step_deg": args.step,
+            "currents": _floats(args.current, "current") if args.current is not None else [0.0, 0.5, 1.0],
+            "waves": args.waves if args.waves is not None else "wind-sea", "tp": args.tp, "step_deg": args.step,
             "failures": args.failures, "wind": args.wind, "drift": args.drift, "tol": args.tol,
             "current_model": args.current_model or ("model" if args.vessel else "dnv"),
             "surrogate": args.train_surrogate, "scheduler": args.scheduler}
+    given = {k for k, v in (("currents", args.current), ("waves", args.waves), ("tp", args.tp),
+                            ("surrogate", args.train_surrogate or None)) if v is not None}
+    if args.current is not None and not opts["currents"]:
+        raise InputError(f"--current needs at least one speed, got '{args.current}'", column="current", expected="e.g. 0,0.5,1.0")
     from shipid.capability.pipeline import run_capability
 
-    summary = run_capability(opts, Path.cwd(), Path(args.output), progress=sys.stderr.isatty())
+    summary = run_capability(opts, Path.cwd(), Path(args.output), progress=sys.stderr.isatty(), given=given)
     out = Path(args.output)
     line = f"capability written to {out} (polar: {out / 'polar.png'})"
     if "notation" in summary:

@@ -17,7 +17,7 @@ from shipid.environment.waves import DnvWaveDrift
 from shipid.thrusters import dnv as dnvf
 from shipid.thrusters.cases import thrust_pair
 
-__all__ = ["TABLE_2_1", "DYNAMIC_FACTOR", "table_environment", "notation", "format_notation", "ventilation_beta"]
+__all__ = ["TABLE_2_1", "TABLE_WIND_MAX", "DYNAMIC_FACTOR", "table_environment", "notation", "format_notation", "ventilation_beta"]
 
 # BF / DP number: wind (m/s, upper limit of the BF range, 10 m), Hs (m), Tp (s), current (m/s)
 TABLE_2_1 = np.array([
@@ -35,6 +35,7 @@ TABLE_2_1 = np.array([
     [11, 32.6, 12.1, 12.0, 0.75],
 ])
 DYNAMIC_FACTOR = 1.25
+TABLE_WIND_MAX = float(TABLE_2_1[-1, 1])   # m/s: the last row; limits are not searched beyond it
 
 
 def table_environment(speed):

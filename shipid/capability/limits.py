@@ -14,7 +14,7 @@ from shipid.thrusters.allocation import allocate
 from shipid.thrusters.attainable import AttainableSet
 from shipid.thrusters.cases import case_shapes
 
-__all__ = ["solve_polynomial", "solve_scan", "limiting_details", "DOF_NAMES"]
+__all__ = ["solve_polynomial", "solve_scan", "limiting_details", "facet_allocation", "DOF_NAMES"]
 
 DOF_NAMES = ("surge", "sway", "yaw")
 
@@ -154,6 +154,11 @@ def limiting_details(shapes, aset, tau, beta=None, length=1.0, combo=None):
     # the combination that reached the limit first; else those that contain the load
     order = [combo] if combo is not None and combo >= 0 else []
     order += [j for j in range(len(aset.combos)) if j not in order]
+    if order:
+        fast = facet_allocation(shapes, aset, order[0], tau, beta)
+        if fast is not None and fast[1] <= 1.0 + 1e-4:
+            best = (fast[0], fast[1], order[0])
+            order = []
     for j in order:
         forces, u = allocate(shapes, aset.combo_choice[j], tau, beta)
         if forces is not None and (best is None or u < best[1]):
@@ -169,3 +174,77 @@ def limiting_details(shapes, aset, tau, beta=None, length=1.0, combo=None):
     g = combo.normals @ (np.asarray(tau) * 1.001) - h
     n = combo.normals[int(np.argmax(g))] * np.array([1.0, 1.0, length])
     return forces, util, DOF_NAMES[int(np.argmax(np.abs(n)))], j
+
+
+def facet_allocation(shapes, aset, j, tau, beta=None):
+    """The allocation of a load ``tau`` on (or next to) the boundary of piece combination ``j``, read off
+    the binding facet instead of an LP: on a facet with normal n every thruster's force lies on its
+    piece's face in direction n (a vertex, or an edge); with exactly two edges the point is
+    u·(Σ vertices + t₁e₁ + t₂e₂) = τ, a 3×3 linear system in (u, u·t₁, u·t₂).  u is the gauge of τ (the
+    LP's least peak utilisation), and the decomposition is the LP's unique optimum.  Returns
+    (forces (T, 2), u), or None where the facet is not of that kind (the caller then solves the LP).
+    """
+    beta = np.ones(len(shapes)) if beta is None else np.asarray(beta, float)
+    combo = aset.combos[j]
+    h = combo.offsets(beta)
+    tau = np.asarray(tau, float)
+    k = int(np.argmax(combo.normals @ tau - h))
+    if h[k] <= 1e-9 * combo.scale:
+        return None
+    n = combo.normals[k]
+    base3, parts, cols = np.zeros(3), [], []            # parts: (thruster, kind, data); cols: free directions
+    for t, (sh, i) in enumerate(zip(shapes, aset.combo_choice[j])):
+        v2 = sh.pieces[i] * beta[t]
+        v3 = v2 @ sh.generalised().T
+        proj = v3 @ n
+        face = np.flatnonzero(proj >= proj.max() - 1e-9 * combo.scale)
+        if len(face) == 1:                                # a vertex: fixed force
+            base3 += v3[face[0]]
+            parts.append(("vertex", v2[face[0]], None))
+        elif len(face) == 2:                              # an edge: v_a + t (v_b − v_a), 0 ≤ t ≤ 1
+            a, b = face
+            base3 += v3[a]
+            parts.append(("edge", v2[a], (len(cols), v2[b] - v2[a])))
+            cols.append(v3[b] - v3[a])
+        elif len(face) == len(v2) and len(v2) >= 3:      # the whole polygon: any force f in it
+            parts.append(("polygon", v2, len(cols)))
+            B = sh.generalised()
+            cols.extend([B[:, 0], B[:, 1]])
+        else:
+            return None
+    if len(cols) != 2:
+        return None
+    m = np.column_stack([base3, cols[0], cols[1]])
+    scale = np.array([1.0, 1.0, max(1.0, max(abs(sh.x) for sh in shapes))])
+    try:
+        sol = np.linalg.solve(m / scale[:, None], tau / scale)
+    except np.linalg.LinAlgError:
+        return None
+    u = float(sol[0])
+    if not np.isfinite(u) or u <= 0:
+        return None
+    free = sol[1:] / u
+    forces = []
+    for kind, v, data in parts:
+        if kind == "vertex":
+            f = v
+        elif kind == "edge":
+            t = free[data[0]]
+            if not -1e-9 <= t <= 1 + 1e-9:
+                return None
+            f = v + min(max(t, 0.0), 1.0) * data[1]
+        else:
+            f = free[data:data + 2]
+            if not _in_polygon(v, f):
+                return None
+        forces.append(u * np.asarray(f, float))
+    forces = np.array(forces)
+    return forces, u
+
+
+def _in_polygon(verts, point, rel=1e-9) -> bool:
+    """Is ``point`` in the convex polygon ``verts`` (ordered, either orientation), within ``rel`` of its size?"""
+    e = np.roll(verts, -1, axis=0) - verts
+    cr = e[:, 0] * (point[1] - verts[:, 1]) - e[:, 1] * (point[0] - verts[:, 0])
+    tol = rel * float(np.abs(verts).max()) ** 2
+    return bool((cr >= -tol).all() or (cr <= tol).all())

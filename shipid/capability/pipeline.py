@@ -19,9 +19,14 @@
     tol = 0.01                              # m/s on the limiting wind
     surrogate = false                       # train the MLP (saved next to the vessel file)
     scheduler = ""                          # Dask address; default in-process
+
+Every key is checked (type, range, unknown keys) by :func:`shipid.capability.options.validate_options`
+before anything is read or computed; options without effect (``currents`` with dnv-l1, ``tp`` without a
+fixed Hs) are named on stderr.  A failed run leaves no output and no ``.cases`` cache behind.
 """
 from __future__ import annotations
 
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -32,9 +37,7 @@ from shipid.errors import InputError, PipelineError
 
 __all__ = ["run_pipeline", "run_capability", "KEYS"]
 
-KEYS = {"vessel", "thrusters", "method", "currents", "waves", "tp", "step_deg", "failures", "wind", "current_model",
-        "drift", "dynamic_factor", "wave_offset_deg", "current_offset_deg", "tol", "surrogate", "scheduler", "v_max",
-        "surrogate_hs", "surrogate_currents", "surrogate_step_deg", "title"}
+from shipid.capability.options import KEYS, validate_options  # noqa: E402  (re-exported)
 
 
 def _load_inputs(opts, base_dir):
@@ -97,20 +100,58 @@ def _train(opts, layout, vessel, hull, scheduler):
         st.details = False
         res = run_study(st, scheduler=scheduler, progress=False)
         frames.append(res.capability.assign(hs=float(hs)))
-    return train_surrogate(pd.concat(frames, ignore_index=True))
+    model, metrics = train_surrogate(pd.concat(frames, ignore_index=True))
+    model.meta["study"] = _surrogate_inputs(st, hull)
+    return model, metrics
 
 
-def run_capability(opts: dict, base_dir, out_dir, progress=True) -> dict:
+def _surrogate_inputs(study, hull) -> dict:
+    """What the surrogate was trained on: the layout file's hash, hull values, load models, sea states."""
+    import hashlib
+    from dataclasses import fields
+
+    def plain(v):
+        return v if isinstance(v, (str, bool, int, float)) or v is None else repr(v)
+
+    src = study.layout.source
+    digest = hashlib.sha256(Path(src).read_bytes()).hexdigest() if src and Path(src).is_file() else None
+    env = study.environment
+    hull_values = {k: plain(v) for k, v in sorted(getattr(hull, "values", {}).items())}
+    return {"thrusters_file": Path(src).name if src else None, "thrusters_sha256": digest, "hull": hull_values,
+            "wind_model": repr(env.wind), "current_model": type(env.current).__name__,
+            "drift_model": repr(env.drift), "sea": "fixed Hs per training row (hs input)",
+            "tp": env.tp, "dynamic_factor": env.dynamic_factor,
+            "wave_offset_deg": float(np.degrees(env.wave_offset)), "current_offset_deg": float(np.degrees(env.current_offset)),
+            **{f.name: plain(getattr(study, f.name)) for f in fields(study) if f.name in ("step_deg", "tol", "v_max")}}
+
+
+def _run_cleanly(study, scheduler, target, progress, out_dir):
+    """run_study with the resume cache in target/.cases; on an error (not an interruption) the cache and
+    any folders this call created are removed again, so a failed run writes nothing."""
+    import shutil
+
+    from shipid.capability.sweep import run_study
+
+    cache = target / ".cases"
+    created = [p for p in (out_dir, target, cache) if not p.exists()]
+    try:
+        return run_study(study, scheduler=scheduler, cache_dir=cache, progress=progress)
+    except Exception:
+        for p in created[::-1]:
+            shutil.rmtree(p, ignore_errors=True)
+        raise
+
+
+def run_capability(opts: dict, base_dir, out_dir, progress=True, source=None, given=None) -> dict:
     """Run the study described by ``opts`` (the ``[capability]`` keys) and write everything into ``out_dir``."""
     from shipid.capability.outputs import write_tables
     from shipid.capability.sweep import run_study
     from shipid.report.capability import add_section, parity_figure, write_figures
     from shipid.report.html import HtmlReport, save_figure
 
-    unknown = set(opts) - KEYS
-    if unknown:
-        raise PipelineError(f"unknown [capability] key(s): {', '.join(sorted(unknown))}", column=sorted(unknown)[0],
-                            expected=", ".join(sorted(KEYS)))
+    opts, notes = validate_options(opts, file=source, given=given)
+    for note in notes:
+        print(f"shipid capability: note: {note}", file=sys.stderr)
     layout, vessel, hull = _load_inputs(opts, base_dir)
     methods = opts.get("method", "cppp")
     methods = [methods] if isinstance(methods, str) else list(methods)
@@ -120,10 +161,11 @@ def run_capability(opts: dict, base_dir, out_dir, progress=True) -> dict:
     studies = [(m, _study(opts, m, layout, vessel, hull, base_dir=base_dir)) for m in methods]     # validate everything first
     for method, study in studies:
         target = out_dir if len(methods) == 1 else out_dir / method
-        result = run_study(study, scheduler=scheduler, cache_dir=target / ".cases", progress=progress)
+        result = _run_cleanly(study, scheduler, target, progress, out_dir)
         surrogate = None
         if opts.get("surrogate") and method == "cppp":
             model, surrogate = _train(opts, layout, vessel, hull, scheduler)
+            # metrics and the run's timing (train_seconds) go into summary.json, not into the saved model
             result.summary["surrogate"] = {k: v for k, v in surrogate.items() if k != "parity"}
         title = opts.get("title") or f"{study.label.get('vessel') or 'vessel'} — {method}"
         with atomic_directory(target) as tmp:
@@ -148,9 +190,9 @@ def run_capability(opts: dict, base_dir, out_dir, progress=True) -> dict:
     return summaries if len(methods) > 1 else summaries[methods[0]]
 
 
-def run_pipeline(config: dict, base_dir: Path, out_dir: Path) -> dict:
+def run_pipeline(config: dict, base_dir: Path, out_dir: Path, source=None) -> dict:
     """Entry point for ``shipid run``: the ``[capability]`` section of a pipeline TOML."""
     section = config.get("capability")
     if not isinstance(section, dict):
         raise PipelineError("no [capability] section", column="capability", expected="a [capability] table")
-    return run_capability(dict(section), base_dir, out_dir, progress=True)
+    return run_capability(dict(section), base_dir, out_dir, progress=True, source=source)

@@ -41,7 +41,20 @@ class Surrogate:
         self.activation = activation
         self.meta = meta or {}
 
+    def check(self, hs, current, direction_deg) -> None:
+        """A typed error for a query the network was not trained for: NaN, or Hs / current outside the
+        training ranges (``meta['ranges']``)."""
+        for name, value in (("hs", hs), ("current", current), ("direction_deg", direction_deg)):
+            v = np.asarray(value, float)
+            if not np.all(np.isfinite(v)):
+                raise InputError(f"surrogate query {name} is not a finite number", column=name, expected="finite numbers")
+            rng = self.meta.get("ranges", {}).get(name)
+            if rng is not None and (v.min() < rng[0] - 1e-9 or v.max() > rng[1] + 1e-9):
+                raise InputError(f"surrogate query {name} = {v.min():g}..{v.max():g} is outside the training range",
+                                 column=name, expected=f"{rng[0]:g} ≤ {name} ≤ {rng[1]:g}")
+
     def predict(self, hs, current, direction_deg) -> np.ndarray:
+        self.check(hs, current, direction_deg)
         a = (features(hs, current, direction_deg) - self.x_mean) / self.x_scale
         for k, (w, b) in enumerate(zip(self.weights, self.biases)):
             a = a @ w + b
@@ -64,10 +77,28 @@ class Surrogate:
             data = json.loads(Path(path).read_text(encoding="utf-8"))
         except (OSError, json.JSONDecodeError) as exc:
             raise InputError(f"cannot read surrogate: {exc}", file=path, expected=f"a {SCHEMA} JSON file") from exc
-        if data.get("schema") != SCHEMA:
+        if not isinstance(data, dict) or data.get("schema") != SCHEMA:
             raise InputError("not a capability surrogate", file=path, column="schema", expected=SCHEMA)
-        return cls(data["weights"], data["biases"], data["x_mean"], data["x_scale"], data["y_mean"], data["y_scale"],
-                   data.get("activation", "tanh"), data.get("meta"))
+        for key in ("weights", "biases", "x_mean", "x_scale", "y_mean", "y_scale"):
+            if key not in data:
+                raise InputError(f"surrogate file has no '{key}'", file=path, column=key, expected=f"a complete {SCHEMA} file")
+        try:
+            model = cls(data["weights"], data["biases"], data["x_mean"], data["x_scale"], data["y_mean"], data["y_scale"],
+                        data.get("activation", "tanh"), data.get("meta"))
+            if not isinstance(model.meta, dict):
+                raise TypeError("meta is not a table")
+            width = 4
+            if len(model.weights) != len(model.biases) or not model.weights:
+                raise ValueError("as many weight matrices as bias vectors are needed")
+            for w, b in zip(model.weights, model.biases):
+                if w.ndim != 2 or w.shape[0] != width or b.shape != (w.shape[1],):
+                    raise ValueError("layer shapes do not chain")
+                width = w.shape[1]
+            if width != 1 or model.x_mean.shape != (4,) or model.x_scale.shape != (4,):
+                raise ValueError("inputs must be 4 features and the output one number")
+        except (TypeError, ValueError) as exc:
+            raise InputError(f"malformed surrogate: {exc}", file=path, column="weights", expected=f"a {SCHEMA} file") from exc
+        return model
 
 
 def train_surrogate(table, hidden=(33, 33), holdout=0.2, seed=0, max_iter=4000):
@@ -110,5 +141,8 @@ def train_surrogate(table, hidden=(33, 33), holdout=0.2, seed=0, max_iter=4000):
                "rmse": float(np.sqrt(np.mean(err ** 2))), "n_train": int((~test).sum()), "n_test": int(test.sum()),
                "n_iter": int(mlp.n_iter_), "converged": bool(converged), "train_seconds": round(seconds, 3),
                "parity": (y[test], pred)}
-    model.meta.update({k: v for k, v in metrics.items() if k != "parity"})
+    # run timing belongs to the run (summary.json), not to the saved model: the file is reproducible
+    model.meta.update({k: v for k, v in metrics.items() if k not in ("parity", "train_seconds")})
+    model.meta["ranges"] = {"hs": [float(table["hs"].min()), float(table["hs"].max())],
+                            "current": [float(table["current"].min()), float(table["current"].max())]}
     return model, metrics

@@ -62,11 +62,17 @@ def _rows_details(study, shapes, aset, case, current, theta_deg, v, v_up, demand
                "holds_without_wind": bool(v[k] >= 0)}
         hs, _ = _sea(study, speed)
         row["hs"] = round(float(hs), 4)
+        if study.method == "dnv-l1":
+            # the search stops at Table 2-1's last row: the limit is at or above that environment
+            row["capped"] = bool(v[k] >= dnv_l1.TABLE_WIND_MAX - 1e-9)
+        elif study.environment.waves == "wind-sea":
+            # beyond Beaufort 11 the wind-sea relation Hs = 0.21 V²/g is extrapolated
+            row["beyond_range"] = bool(speed > dnv_l1.TABLE_WIND_MAX + 1e-9)
         if study.details and v[k] >= 0:
             tau, beta = demand_at(np.array([np.radians(th)]), np.array([speed]), k)
             forces, util, dof, _ = limiting_details(shapes, aset, tau[0], beta[0] if beta is not None else None, study.length,
                                                     None if combos is None else int(combos[k]))
-            if v[k] >= study.v_max - 1e-9:
+            if v[k] >= (min(study.v_max, dnv_l1.TABLE_WIND_MAX) if study.method == "dnv-l1" else study.v_max) - 1e-9:
                 dof = "none"
             row["limiting_dof"] = dof
             if forces is not None:
@@ -79,7 +85,9 @@ def _rows_details(study, shapes, aset, case, current, theta_deg, v, v_up, demand
                                   "thrust_direction_deg": float(np.degrees(np.arctan2(f[1], f[0])) % 360.0),
                                   "utilisation_pct": float(100.0 * u), "saturated": bool(u >= 0.995)})
             comp = _components(study, np.radians(th), current[k], speed)
-            lrow = {"case": case.name, "current": row["current"], "direction_deg": float(th), "max_wind": row["max_wind"], "hs": row["hs"]}
+            # components and *_sum without, *_total with the dynamic factor (the load the thrusters must hold)
+            lrow = {"case": case.name, "current": row["current"], "direction_deg": float(th), "max_wind": row["max_wind"],
+                    "hs": row["hs"], "dynamic_factor": float(env.dynamic_factor)}
             for name, vec in comp.items():
                 for axis, val in zip(("X", "Y", "N"), vec):
                     lrow[f"{axis}_{name}"] = float(val)
@@ -104,8 +112,8 @@ def _components(study, theta, vc, speed):
                 "current": env.current_load(th, vc)[0]}
     else:
         comp = {k: v[0] for k, v in env.components(th, vc, np.array([speed])).items()}
-    total = sum(comp.values()) * env.dynamic_factor
-    return {**comp, "total": total}
+    total = sum(comp.values())
+    return {**comp, "sum": total, "total": total * env.dynamic_factor}
 
 
 def run_case(task: dict) -> dict:
@@ -152,8 +160,9 @@ def _run_case(task: dict) -> dict:
             beta = dnv_l1.ventilation_beta(study.layout, names, study.length, hs, tp, th)
             return -dnv_l1.DYNAMIC_FACTOR * load, beta
 
-        v_in = solve_scan(aset, demand, theta, study.tol, study.v_max)
-        v_out = solve_scan(aset, demand, theta, study.tol, study.v_max, outer=True)
+        v_top = min(study.v_max, dnv_l1.TABLE_WIND_MAX)          # no extrapolation beyond Table 2-1
+        v_in = solve_scan(aset, demand, theta, study.tol, v_top)
+        v_out = solve_scan(aset, demand, theta, study.tol, v_top, outer=True)
         # DP numbers: the table rows themselves, each lower number balancing too
         table = dnv_l1.TABLE_2_1
         ok_all = np.ones(len(theta), bool)
@@ -189,6 +198,12 @@ def _summary(study, cap: pd.DataFrame, cases) -> dict:
         else:
             entry["min_dp_number"] = int(sub["dp_number"].min())
         out["cases"].append(entry)
+    if "capped" in cap:
+        out["capped_note"] = (f"capped = true: the limit is at or above Table 2-1's last row ({dnv_l1.TABLE_WIND_MAX} m/s, "
+                              "Beaufort 11); the table is not extrapolated")
+    if "beyond_range" in cap and cap["beyond_range"].any():
+        out["beyond_range_note"] = (f"beyond_range = true: the limit is above {dnv_l1.TABLE_WIND_MAX} m/s, where the wind-sea "
+                                    "relation Hs = 0.21 V²/g is extrapolated (Hs beyond Beaufort 11)")
     groups = [c for c in cases if c.kind == "group"]
     if study.method == "cppp" and groups:
         sub = cap[cap["kind"] == "group"]
@@ -204,6 +219,9 @@ def _summary(study, cap: pd.DataFrame, cases) -> dict:
         out["notation_abcd"] = list(abcd)
         if not study.failures:
             out["notation_note"] = "failure cases not computed (--failures): C and D are NA"
+        elif not getattr(study.layout, "groups_given", True):
+            out["notation_note"] = ("no redundancy groups in the thruster file (no 'group' keys): the vessel is "
+                                    "treated as non-redundant, so C and D are NA (DNV-ST-0111 2.5.2)")
     return out
 
 

@@ -59,6 +59,6 @@ def run(args) -> int:
         raise PipelineError("no study section the installed pipelines know", file=path,
                             expected="one of: " + ", ".join(f"[{k}]" for k in runners) if runners else "a study section")
     for key in studies:
-        summary = runners[key](config, path.parent, out)
+        summary = runners[key](config, path.parent, out, source=path)
         print(f"{key}: wrote {out}" + (f" ({summary.get('notation')})" if isinstance(summary, dict) and summary.get("notation") else ""))
     return 0

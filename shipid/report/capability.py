@@ -201,7 +201,8 @@ def add_section(report: HtmlReport, result, title="DP capability", surrogate=Non
         report.figure(dp_number_figure(cap, conditions=cond), "DP capability numbers per case")
         report.figure(polar_figure(cap, "case", conditions=cond), "Limiting wind speed per case (Table 2-1 environment)")
     plt.close("all")
-    cols = [c for c in ("case", "current", "direction_deg", "max_wind", "hs", "dp_number", "limiting_dof", "limiting_thrusters") if c in cap.columns]
+    cols = [c for c in ("case", "current", "direction_deg", "max_wind", "hs", "dp_number", "capped", "beyond_range",
+                        "limiting_dof", "limiting_thrusters") if c in cap.columns]
     report.table(cap[cols].head(200), caption="Limiting wind per heading (first 200 rows; all in capability.csv)")
     if len(result.loads):
         show = result.loads[result.loads["case"] == "intact"].head(36)

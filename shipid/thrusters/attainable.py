@@ -110,7 +110,57 @@ class PolytopeSet:
 _CHUNK = 1 << 21   # elements of an (F, M) work array kept in cache-sized pieces
 
 
+_CANDIDATES = 16  # facets per path re-evaluated in float64 after the float32 screen
 PARALLEL = 1e-10   # |n·w| ≤ PARALLEL·|w| (and |n·d| ≤ PARALLEL·|d|): the path runs along the facet
+
+
+def _exit_rates(gam, b, a, tl, parallel_w, parallel_d):
+    """1/s_f per facet (the largest is the first exit) from γ = n·c − h, b = n·w, a = n·d (a None:
+    straight path); modifies its arguments.  See :func:`first_exit`."""
+    np.minimum(gam, 0.0, out=gam)
+    gam[gam > -(tl * 1e-3)] = 0.0
+    np.negative(gam, out=gam)  # from here: −γ ≥ 0, the distance inside each facet
+    gam += 0.0  # −0.0 → +0.0, so that b/(−γ) on a facet is +inf, not −inf
+    b[np.abs(b) <= parallel_w] = 0.0
+    with np.errstate(divide="ignore", invalid="ignore"):
+        if a is None:
+            # straight path: 1/s_f = max(b, 0)/(−γ); on a facet (γ = 0) an outward b exits at once
+            np.maximum(b, 0.0, out=b)
+            inv = np.divide(b, gam, out=b)
+        else:
+            a[np.abs(a) <= parallel_d] = 0.0
+            on = gam == 0.0
+            disc = b * b + 4.0 * a * gam
+            inv = (b + np.sqrt(np.maximum(disc, 0.0))) / (2.0 * gam)
+            inv[disc < 0] = 0.0
+            if on.any():
+                inv_on = np.where((b > 0) | ((b == 0) & (a > 0)), np.inf, np.where((b < 0) & (a > 0), a / -b, 0.0))
+                inv[on] = inv_on[on]
+    inv[np.isnan(inv)] = 0.0
+    return inv
+
+
+def _screen(gam, b, a):
+    """A float32 upper estimate of 1/s_f, only to rank facets: no tolerance or parallel handling, and
+    every undecided value (0/0 on a facet) ranks first, so the float64 pass sees it."""
+    np.minimum(gam, 0.0, out=gam)
+    np.negative(gam, out=gam)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        if a is None:
+            np.maximum(b, 0.0, out=b)
+            inv = np.divide(b, gam, out=b)
+        else:
+            a *= gam
+            a *= 4.0
+            disc = np.multiply(b, b)
+            disc += a
+            np.maximum(disc, 0.0, out=disc)
+            np.sqrt(disc, out=disc)
+            disc += b
+            gam *= 2.0
+            inv = np.divide(disc, gam, out=disc)
+    inv[np.isnan(inv)] = np.inf
+    return inv
 
 
 def first_exit(normals, h, c, w, d, tol):
@@ -119,50 +169,62 @@ def first_exit(normals, h, c, w, d, tol):
     normals (F, 3); h (F,) or (F, M); c, w, d (M, 3) (d None for a straight path); tol scalar or (M,).
     Returns (s (M,), binding facet index (M,)).
 
-    Per facet, g(s) = a s² + b s + γ with γ = n·c − h ≤ 0 inside.  All in float64.  A facet the path runs
-    along (|b| ≤ PARALLEL·|w|, |a| ≤ PARALLEL·|d|) is no constraint; a start within ``tol`` of a facet
-    counts as on it (γ = 0).  For γ < 0 the exit root is s_f = 2γ/(−b − √D), D = b² − 4aγ, i.e.
+    Per facet, g(s) = a s² + b s + γ with γ = n·c − h ≤ 0 inside.  A facet the path runs along
+    (|b| ≤ PARALLEL·|w|, |a| ≤ PARALLEL·|d|) is no constraint; a start within ``tol`` of a facet counts
+    as on it (γ = 0).  For γ < 0 the exit root is s_f = 2γ/(−b − √D), D = b² − 4aγ, i.e.
     1/s_f = (b + √D)/(−2γ) (> 0 exactly for the facets the path crosses outwards); for γ = 0 the exit is
     at 0 when b > 0 (or b = 0 < a), at −b/a when b < 0 < a, never otherwise.
+
+    Speed with exactness: every facet is screened in float32 (half the memory traffic of the wide
+    (M, F) arrays), and the few best candidates of each path (``_CANDIDATES``) are then evaluated again in
+    float64, so float32 rounding can neither hide the binding facet nor invent an early exit on a facet
+    the path runs along.  Whether the start is outside is decided in float64.
     """
     m = len(c)
     out_s = np.empty(m)
     out_k = np.empty(m, dtype=np.int64)
-    nt = np.ascontiguousarray(np.asarray(normals, float).T)
+    normals = np.asarray(normals, float)
+    nt = np.ascontiguousarray(normals.T)
     if nt.shape[1] == 0:
         return np.full(m, np.inf), np.zeros(m, dtype=np.int64)
-    step = max(1, _CHUNK // max(len(normals), 1))
+    nt32 = nt.astype(np.float32)
+    n_facets = nt.shape[1]
+    k_top = min(_CANDIDATES, n_facets)
+    step = max(1, _CHUNK // max(n_facets, 1))
+    tol_arr = np.broadcast_to(np.asarray(tol, float), (m,))
     for lo in range(0, m, step):
         sl = slice(lo, min(m, lo + step))
+        rows = np.arange(sl.start, sl.stop)
         hh = h[None, :] if h.ndim == 1 else h[:, sl].T
-        gam = c[sl] @ nt - hh
-        tl = tol if np.ndim(tol) == 0 else np.asarray(tol)[sl, None]
-        outside = gam.max(axis=1) > (tol if np.ndim(tol) == 0 else np.asarray(tol)[sl])
-        gam[gam > -(tl * 1e-3)] = 0.0
-        np.minimum(gam, 0.0, out=gam)
+        gam = c[sl] @ nt - hh                                            # float64: the start test
+        tl = tol_arr[sl, None]
+        outside = gam.max(axis=1) > tol_arr[sl]
         wn = np.linalg.norm(w[sl], axis=1)[:, None]
-        b = w[sl] @ nt
-        b[np.abs(b) <= PARALLEL * wn] = 0.0
-        if d is None:
-            a = np.zeros_like(b)
-        else:
+        # float32 screen; the parallel threshold allows for float32 rounding of n·w
+        b32 = w[sl].astype(np.float32) @ nt32
+        a32 = None
+        if d is not None:
             dn = np.linalg.norm(d[sl], axis=1)[:, None]
-            a = d[sl] @ nt
-            a[np.abs(a) <= PARALLEL * dn] = 0.0
-        on = gam == 0.0
-        with np.errstate(divide="ignore", invalid="ignore"):
-            disc = b * b - 4.0 * a * gam
-            inv = (b + np.sqrt(np.maximum(disc, 0.0))) / (-2.0 * gam)
-            inv = np.where(disc < 0, 0.0, inv)
-            inv_on = np.where((b > 0) | ((b == 0) & (a > 0)), np.inf, np.where((b < 0) & (a > 0), a / -b, 0.0))
-        inv = np.where(on, inv_on, inv)
-        inv[np.isnan(inv)] = 0.0
-        k = np.argmax(inv, axis=1)
-        best = inv[np.arange(inv.shape[0]), k]
+            a32 = d[sl].astype(np.float32) @ nt32
+        inv32 = _screen(gam.astype(np.float32), b32, a32)
+        if k_top < n_facets:
+            cand = np.argpartition(-inv32, k_top - 1, axis=1)[:, :k_top]
+        else:
+            cand = np.broadcast_to(np.arange(n_facets), (len(rows), n_facets))
+        # float64 on the candidates
+        nc = normals[cand]                                               # (r, k, 3)
+        hc = (np.broadcast_to(h[:, None], (n_facets, len(rows))) if h.ndim == 1 else h[:, sl])
+        hc = np.take_along_axis(hc.T, cand, axis=1)
+        g64 = np.einsum("rkj,rj->rk", nc, c[sl]) - hc
+        b64 = np.einsum("rkj,rj->rk", nc, w[sl])
+        a64 = None if d is None else np.einsum("rkj,rj->rk", nc, d[sl])
+        inv = _exit_rates(g64, b64, a64, tl, PARALLEL * wn, None if d is None else PARALLEL * dn)
+        j = np.argmax(inv, axis=1)
+        best = inv[np.arange(len(rows)), j]
         with np.errstate(divide="ignore"):
             sv = np.where(best > 0, 1.0 / best, np.inf)
         out_s[sl] = np.where(outside, -1.0, sv)
-        out_k[sl] = k
+        out_k[sl] = cand[np.arange(len(rows)), j]
     return out_s, out_k
 
 

@@ -42,7 +42,7 @@ def failure_cases(layout: ThrusterLayout, singles: bool = True, groups: bool = T
     once, as the group: DNV's worst-case single failure is taken over groups)."""
     cases = [Case("intact")]
     group_sets = {g: frozenset(names) for g, names in layout.groups.items()}
-    redundant = len(group_sets) > 1
+    redundant = len(group_sets) > 1 and getattr(layout, "groups_given", True)
     single_groups = {next(iter(v)) for v in group_sets.values() if len(v) == 1} if (groups and redundant) else set()
     if singles:
         for t in layout.thrusters:

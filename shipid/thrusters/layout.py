@@ -18,7 +18,8 @@ File format (SI, body frame x forward, y to starboard, z down; angles in ``*_deg
     x = 75.0                        # m, position of the thrust centre
     y = 0.0
     z = 5.5                         # m below the waterline (optional; DNV ventilation needs it)
-    group = "A"                     # redundancy group (default: the thruster's own name)
+    group = "A"                     # redundancy group (default: the thruster's own name; with no
+                                    # group keys at all the vessel has no redundancy groups: L1 C, D = NA)
     max_thrust = 2.0e5              # N, forward (and reverse unless max_thrust_reverse is given)
     # ... or the data DNV Level 1 derives it from:
     diameter = 2.4                  # m
@@ -57,6 +58,8 @@ RUDDER_KEYS = {"area", "profile", "nozzle", "max_angle_deg"}
 TOP_KEYS = {"thruster", "hull", "settings", "skeg", "name", "description", "note", "source"}
 SKEG_KEYS = {"name", "x", "y", "note"}
 SETTINGS_KEYS = {"interaction"}
+# plausibility bounds (value, unit): far above any real thruster, far below overflow of the facet algebra
+UPPER = {"max_thrust": (1e8, "N"), "max_thrust_reverse": (1e8, "N"), "diameter": (50.0, "m"), "power_kw": (1e6, "kW")}
 
 
 @dataclass(frozen=True)
@@ -116,6 +119,7 @@ class ThrusterLayout:
     interaction: str = "dnv"
     source: str | None = None
     skegs: tuple = ()                # ((x, y), ...) m: aft-most points of skegs / gondolas (DNV 3.11.5)
+    groups_given: bool = True        # False when no thruster has a 'group' key: no redundancy groups
 
     @property
     def names(self) -> list[str]:
@@ -164,6 +168,7 @@ def _sectors(raw, file, row):
         raise ThrusterFileError("forbidden_deg must be a list of [start, end] pairs", file=file, row=row,
                                 column="forbidden_deg", expected="[[start_deg, end_deg], ...]")
     out = []
+    total = 0.0
     for s in raw:
         a, b = (_number(v, file, row, "forbidden_deg") for v in s)
         width = (b - a) % 360.0
@@ -172,6 +177,10 @@ def _sectors(raw, file, row):
                                     row=row, column="forbidden_deg", expected="start and end clockwise, e.g. [80, 100]")
         start = math.radians(a % 360.0)
         out.append((start, start + math.radians(width)))
+        total += width
+    if total > 359.0:
+        raise ThrusterFileError(f"forbidden sectors cover {total:g}° of 360°", file=file, row=row, column="forbidden_deg",
+                                expected="at least 1° of allowed thrust directions")
     # overlapping sectors are almost always a typo in the file: refuse them
     for i in range(len(out)):
         for j in range(i + 1, len(out)):
@@ -209,7 +218,8 @@ def parse_thrusters(data: dict, file=None) -> ThrusterLayout:
     for row, entry in enumerate(raw, start=1):
         thrusters.append(_parse_one(entry, file, row, names))
     layout = ThrusterLayout(tuple(thrusters), dict(data.get("hull", {})), interaction, str(file) if file else None,
-                            _parse_skegs(data.get("skeg", []), file))
+                            _parse_skegs(data.get("skeg", []), file),
+                            groups_given=any(isinstance(e, dict) and "group" in e for e in raw))
     _check_geometry(layout, file)
     return layout
 
@@ -260,6 +270,9 @@ def _parse_one(entry, file, row, names) -> Thruster:
     for key in ("max_thrust", "max_thrust_reverse", "diameter", "power_kw"):
         if key in entry:
             kw[key] = _number(entry[key], file, row, key, positive=True, allow_zero=(key == "max_thrust_reverse"))
+            if kw[key] > UPPER[key][0]:
+                raise ThrusterFileError(f"'{key}' = {kw[key]:g} is beyond any real thruster", file=file, row=row,
+                                        column=key, expected=f"≤ {UPPER[key][0]:g} {UPPER[key][1]}")
     if "max_thrust" not in kw and not ("diameter" in kw and "power_kw" in kw):
         raise ThrusterFileError("no thrust: give max_thrust, or diameter and power_kw", file=file, row=row,
                                 column="max_thrust", expected="max_thrust (N) or diameter (m) + power_kw (kW)")
@@ -338,3 +351,29 @@ def _check_geometry(layout: ThrusterLayout, file) -> None:
             if np.linalg.norm(null @ e) > 1e-6:
                 raise ThrusterFileError(f"impossible layout: no combination of thrusters can give a {dof}", file=file,
                                         column="thruster", expected="thrusters able to act in surge, sway and yaw")
+    _check_cone(layout, file)
+
+
+def _check_cone(layout: ThrusterLayout, file) -> None:
+    """Each of ±X, ±Y, ±N must be attainable by the intact layout (with its forbidden sectors): the
+    attainable set must contain t·e for some t > 0.  For one piece combination (a polytope containing 0)
+    that holds iff every facet through the origin has n·e ≤ 0."""
+    from shipid.thrusters.attainable import AttainableSet
+    from shipid.thrusters.cases import Case, case_shapes
+
+    aset = AttainableSet(case_shapes(layout, Case("intact"), "cppp", 16))
+    names = ("ahead (+X)", "astern (−X)", "to starboard (+Y)", "to port (−Y)", "bow to starboard (+N)", "bow to port (−N)")
+    for k, name in enumerate(names):
+        e = np.zeros(3)
+        e[k // 2] = 1.0 if k % 2 == 0 else -1.0
+        ok = False
+        for combo in aset.combos:
+            h = combo.offsets(np.ones(len(aset.shapes)))
+            active = h <= 1e-9 * combo.scale
+            if not np.any(active) or (combo.normals[active] @ e).max() <= 1e-9:
+                ok = True
+                break
+        if not ok:
+            raise ThrusterFileError(f"impossible layout: the thrusters cannot push {name} (forbidden sectors and "
+                                    "thruster directions leave no way to)", file=file, column="thruster",
+                                    expected="thrusters able to push ahead and astern, to port and starboard, and to turn both ways")

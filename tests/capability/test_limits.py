@@ -30,6 +30,62 @@ def test_agrees_with_brute_force_oracle(container_layout, container_hull):
         assert oracle - 1e-9 <= row["max_wind"] < oracle + KNOT + 0.01, row["direction_deg"]
 
 
+def _lp_feasible(shapes, choices, tau):
+    """Independent of the facet construction: is ``tau`` a sum of points of one piece per thruster?  (LP)"""
+    from scipy.optimize import linprog
+
+    scale = np.array([1e5, 1e5, 1e7])
+    for choice in choices:
+        gens = [sh.pieces[i] @ sh.generalised().T for sh, i in zip(shapes, choice)]
+        a_eq = np.hstack([g.T for g in gens]) / scale[:, None]
+        a_ub = np.zeros((len(gens), a_eq.shape[1]))
+        off = 0
+        for k, g in enumerate(gens):
+            a_ub[k, off:off + len(g)] = 1.0
+            off += len(g)
+        res = linprog(np.zeros(a_eq.shape[1]), A_ub=a_ub, b_ub=np.ones(len(gens)), A_eq=a_eq, b_eq=tau / scale,
+                      bounds=(0, None), method="highs")
+        if res.status == 0:
+            return True
+    return False
+
+
+def _lp_limit(shapes, demand, v_max=60.0, step=2.0, tol=2e-4):
+    """First wind speed where the LP says no: a scan of ``step`` m/s, then bisection to ``tol``."""
+    choices = AttainableSet(shapes).combo_choice
+    if not _lp_feasible(shapes, choices, demand(0.0)):
+        return -1.0
+    lo = 0.0
+    while lo + step <= v_max and _lp_feasible(shapes, choices, demand(lo + step)):
+        lo += step
+    if lo + step > v_max:
+        return v_max
+    hi = lo + step
+    while hi - lo > tol:
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if _lp_feasible(shapes, choices, demand(mid)) else (lo, mid)
+    return lo
+
+
+def test_exact_limit_matches_lp_bisection_with_failures(container_layout, container_hull):
+    """Intact and every failure case (forbidden sectors between the azimuths, dead-flushing notches): the
+    reported limit lies within [true − tol − 1e-3, true + 1e-3], the true limit from LP bisection on
+    near-exact polygons (256 segments: within 1e-3 m/s of the true discs below 60 m/s)."""
+    st = _study(container_layout, container_hull, currents=(0.5,), step=60.0, failures=True)
+    res = run_study(st, progress=False).capability
+    env = st.environment
+    checked = 0
+    for case in st.cases():
+        shapes = case_shapes(container_layout, case, "cppp", 256)
+        for _, row in res[res["case"] == case.name].iterrows():
+            th = np.radians(row["direction_deg"])
+            v_lp = _lp_limit(shapes, lambda v: -env.loads_at(np.array([th]), 0.5, np.array([v]))[0])
+            got = row["max_wind"] if row["holds_without_wind"] else -1.0
+            assert v_lp - st.tol - 1e-3 <= got <= v_lp + 1e-3, (case.name, row["direction_deg"], got, v_lp)
+            checked += 1
+    assert checked == 6 * len(st.cases())
+
+
 def test_exact_against_socp_with_true_discs():
     """Azimuth discs as second-order cones (cvxpy/Clarabel): our limit is within 0.01 m/s of it."""
     cp = pytest.importorskip("cvxpy")
@@ -74,7 +130,10 @@ def test_failure_never_beats_intact(container_layout, container_hull):
     for case, g in res[res["case"] != "intact"].groupby("case"):
         fail = g.set_index(["current", "direction_deg"])["max_wind"]
         assert (fail <= intact.loc[fail.index] + 0.011).all(), case
-    assert (res[res["case"] != "intact"]["max_wind"].to_numpy() < intact.max()).any()
+    # every failure case is really weaker somewhere (by more than the tolerance), not only below the best heading
+    for case, g in res[res["case"] != "intact"].groupby("case"):
+        fail = g.set_index(["current", "direction_deg"])["max_wind"]
+        assert (fail < intact.loc[fail.index] - 0.05).any(), case
 
 
 def test_more_current_means_no_more_wind(container_layout, container_hull):

@@ -101,4 +101,6 @@ def test_cli_user_errors_leave_no_output(tmp_path):
     with pytest.raises(InputError, match="divide"):
         args.func(args)
     assert not out.exists()
-    assert "example" in _parser().format_help() or "capability" in _parser().format_help()
+    sub = argparse.ArgumentParser(prog="shipid").add_subparsers()
+    text = cli.register(sub).format_help()
+    assert "examples:" in text and "--surrogate" in text and "FROM, clockwise from the bow" in text
