@@ -66,6 +66,21 @@ def run(args) -> int:
             ns = type("Args", (), {"pipeline": str(pipeline), "output": str(out / pipeline.stem)})
             run_pipeline(ns)
     print()
-    for path in reports + sorted(p for p in out.rglob("report.html") if p not in reports):
+    all_reports = reports + sorted(p for p in out.rglob("report.html") if p not in reports)
+    index = _write_index(out, all_reports)
+    for path in all_reports:
         print(f"report: {path.resolve()}")
+    print(f"index of the reports: {index.resolve()}")
     return 0
+
+
+def _write_index(out: Path, reports: list) -> Path:
+    """out/index.html: one page linking every report of the demo."""
+    from shipid.report.html import HtmlReport
+
+    page = HtmlReport("shipid demo — reports")
+    page.text("The whole loop on the bundled campaigns: identification (both models, compared on held-out runs) "
+              "and the DP capability of the identified container ship.")
+    items = "".join(f'<li><a href="{p.relative_to(out).as_posix()}">{p.parent.relative_to(out).as_posix()}</a></li>' for p in reports)
+    page.raw(f"<ul>{items}</ul>")
+    return page.write(out / "index.html")
