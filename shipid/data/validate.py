@@ -117,7 +117,7 @@ def validate_samples(samples: pd.DataFrame, runs: pd.DataFrame, labels: SourceLa
     if missing:
         raise CampaignError("missing column", file=labels.samples, column=missing[0],
                             expected="columns " + ", ".join(REQUIRED_SAMPLE_COLUMNS))
-    samples = samples.copy()
+    samples = samples.copy(deep=False)  # pandas copy-on-write: the caller's frame is never changed
     if "phi" not in samples.columns and "phi_deg" in samples.columns:
         samples["phi"] = np.deg2rad(pd.to_numeric(samples["phi_deg"], errors="coerce"))
     if "delta" not in samples.columns and "delta_deg" in samples.columns:
@@ -142,7 +142,10 @@ def validate_samples(samples: pd.DataFrame, runs: pd.DataFrame, labels: SourceLa
     samples["run"] = np.asarray([u.strip() for u in uniques], dtype=object)[codes]
     numeric_columns = [c for c in samples.columns if c != "run" and c in _NUMERIC_SAMPLE_COLUMNS]
     for column in numeric_columns:
-        values = pd.to_numeric(samples[column], errors="coerce").to_numpy(dtype=float)
+        if samples[column].dtype.kind == "f":
+            values = samples[column].to_numpy()  # parsed as numbers already: only finiteness to check
+        else:
+            values = pd.to_numeric(samples[column], errors="coerce").to_numpy(dtype=float)
         bad = ~np.isfinite(values)
         if bad.any():
             i = int(np.flatnonzero(bad)[0])
