@@ -42,7 +42,8 @@ def fit_model(campaign, model, estimator=None, *, fixed=None, links=None, reweig
     part = campaign.particulars
     design = build_design(model, campaign) if design is None else design
     kin = Kinematics.from_campaign(campaign)
-    all_fixed = dict(model.default_fixed(part, kin))
+    set_by_default = model.default_fixed(part, kin)
+    all_fixed = dict(set_by_default)
     unexcited = [n for n in _unexcited(design) if n not in all_fixed and n not in (fixed or {})]
     if len(unexcited) == len([n for n in model.names if n not in all_fixed and n not in (fixed or {})]):
         raise FitError("nothing in this campaign excites any term of the model (no motion?)")
@@ -99,7 +100,7 @@ def fit_model(campaign, model, estimator=None, *, fixed=None, links=None, reweig
     if unexcited:
         result.diagnostics["warnings"].insert(0, "nothing in this campaign excites " + ", ".join(unexcited)
                                               + ": they are set to 0 (add tests that vary their variables, or fix them from elsewhere).")
-    set_by_model = [n for n in model.default_fixed(part, kin) if n not in (fixed or {})]
+    set_by_model = [n for n in set_by_default if n not in (fixed or {})]
     if set_by_model:
         result.diagnostics["notes"] = ["set, not fitted: " + ", ".join(
             f"{n} = {result.coefficients[n].value:.4g} {result.coefficients[n].unit}" for n in set_by_model)

@@ -145,13 +145,15 @@ def write_comparison_report(comparison, out_dir, harmonic=None, harmonic_summary
             model_harmonics = {name: summarise_harmonic(harmonic_derivatives(campaign, fit.predict(campaign)))
                                .set_index(["test_type", "U", "derivative"])["mean"]
                                for name, fit in comparison.full_fits.items()}
+            linear = {(name, U): vessel.linear_derivatives(U=U) for name, vessel in vessels.items()
+                      for U in harmonic_summary["U"].unique()}  # one linearisation per model and speed
             for _, r in harmonic_summary.iterrows():
                 row = {"test": r["test_type"], "U (m/s)": r["U"], "derivative": r["derivative"], "PMM harmonic": r["mean"],
                        "spread (std)": r["std"], "runs": r["runs"]}
                 key = (r["test_type"], r["U"], r["derivative"])
-                for name, vessel in vessels.items():
+                for name in vessels:
                     row[f"{name} (harmonic)"] = model_harmonics[name].get(key, np.nan)
-                    row[f"{name} (linear)"] = vessel.linear_derivatives(U=r["U"]).get(r["derivative"], np.nan)
+                    row[f"{name} (linear)"] = linear[(name, r["U"])].get(r["derivative"], np.nan)
                 rows.append(row)
             table = pd.DataFrame(rows)
             rep.table(table, float_format="{:.5g}")
