@@ -57,7 +57,7 @@ def _load_inputs(opts, base_dir):
 
 
 def _study(opts, method, layout, vessel, hull, waves_override=None, base_dir=None):
-    from shipid.capability.loads import build_environment
+    from shipid.environment.assemble import build_environment
     from shipid.capability.sweep import CapabilityStudy
 
     g = float(getattr(getattr(vessel, "particulars", None), "g", 9.81) or 9.81)

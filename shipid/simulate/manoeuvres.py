@@ -17,7 +17,9 @@ import pandas as pd
 
 from shipid.kinetics import inertial_force, rigid_body_inertia_matrix
 
-__all__ = ["SimulationResult", "zigzag", "zigzag_of", "vessel_accelerations", "added_mass_matrix_of"]
+from shipid.simulate.plant import added_mass_matrix_of
+
+__all__ = ["zigzag", "zigzag_of", "vessel_accelerations"]
 
 _DOF_INDEX = {"X": 0, "Y": 1, "K": 2, "N": 3}
 
@@ -52,17 +54,6 @@ class SimulationResult:
             peak = segment.max() if target > 0 else segment.min()
             out.append(float(abs(peak) - abs(target)))
         return out
-
-
-def added_mass_matrix_of(vessel, nu) -> np.ndarray:
-    """4x4 M_A = −∂τ_H/∂ν̇ of the vessel's model at the state ``nu`` (exact: τ_H is linear in ν̇)."""
-    base = vessel.forces(nu)
-    M = np.zeros((4, 4))
-    for j in range(4):
-        e = np.zeros(4)
-        e[j] = 1.0
-        M[:, j] = -(vessel.forces(nu, nudot=e) - base)
-    return M
 
 
 def vessel_accelerations(vessel, U: float):
