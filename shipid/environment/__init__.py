@@ -16,6 +16,18 @@ from shipid.environment.waves import (
     tp_from_hs_pm,
 )
 from shipid.environment.current import DnvCurrent, ModelCurrent, CoefficientCurrent
+from shipid.environment.spectra import (
+    pierson_moskowitz,
+    jonswap,
+    dnv_default_gamma,
+    wave_spectrum,
+    wind_spectrum,
+    wind_spectrum_omega,
+    mean_wind_at_height,
+)
+from shipid.environment.seastate import WaveComponents, sea_components, newman_drift
+from shipid.environment.rao import RAOTable, SimpleRAO, load_rao_table, wave_frequency_motion
+from shipid.environment.gusts import GustRealisation
 
 __all__ = [
     "dnv_to_body",
@@ -33,4 +45,19 @@ __all__ = [
     "DnvCurrent",
     "ModelCurrent",
     "CoefficientCurrent",
+    "pierson_moskowitz",
+    "jonswap",
+    "dnv_default_gamma",
+    "wave_spectrum",
+    "wind_spectrum",
+    "wind_spectrum_omega",
+    "mean_wind_at_height",
+    "WaveComponents",
+    "sea_components",
+    "newman_drift",
+    "RAOTable",
+    "SimpleRAO",
+    "load_rao_table",
+    "wave_frequency_motion",
+    "GustRealisation",
 ]
