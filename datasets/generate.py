@@ -1,5 +1,6 @@
 #!/usr/bin/env python3
-"""Generate the two synthetic PMM (captive model test) campaigns shipped in ``datasets/``.
+"""Generate the two synthetic PMM (captive model test) campaigns shipped in ``datasets/``, and the
+free-running trials of the container ship (``container_free_running``).
 
 The campaigns are produced from two published manoeuvring models, re-implemented here from the
 coefficient tables in ``shared/reference/coefficients.md`` (values read from Fossen's MSS toolbox,
@@ -26,6 +27,16 @@ The PMM kinematics (and therefore ``nu_dot``) are prescribed analytically; nothi
 A self-check (:func:`self_check`, run on every generation) verifies, for random states, that the
 accelerations MSS would compute from ``F`` (its closed-form inverse of the mass matrix) satisfy
 ``M_RB nu_dot + C_RB nu == tau_H(nu, nu_dot)`` to 1e-10 relative.
+
+Free-running trials
+-------------------
+``container_free_running`` holds simulated sea trials of the same container ship: 10/10 and 20/20
+zigzags and 35 deg turning circles to both sides (``test_type = other``), integrated from the published
+equations (MSS's closed-form accelerations, RK4 at 0.05 s) with the propeller held at its
+self-propulsion rate for the approach speed, sampled at 10 Hz with sensor noise.  A free-running hull
+has no dynamometer: the force of the water on it is what accelerates it, tau_H = M_RB nu_dot + C_RB(nu) nu,
+which is what ``X, Y, K, N`` hold (so the campaign format stays valid).  Extra columns ``x``, ``y``
+(m, earth frame, north and east) and ``psi`` (rad, unwrapped) give the track.  See :func:`free_running_trials`.
 
 Usage::
 
@@ -54,6 +65,10 @@ __all__ = [
     "kinematics",
     "self_check",
     "SelfCheckError",
+    "FreeRunSpec",
+    "free_running_matrix",
+    "simulate_free_running",
+    "free_running_trials",
     "main",
 ]
 
@@ -669,6 +684,172 @@ def write_campaign(out: Path, name: str, vessel: dict, runs: pd.DataFrame, ts: p
 
 
 # ------------------------------------------------------------------------------------------------
+# Free-running trials (container ship)
+# ------------------------------------------------------------------------------------------------
+FREE_RUNNING_NAME = "container_free_running"
+FREE_RUNNING_DT = 0.05          # s, RK4 step of the published equations (two steps per sample)
+APPROACH = 20.0                 # s of steady straight running before the first rudder order
+RUDDER_RATE_DEG = 2.5           # deg/s
+# sensor noise of the trials (standard deviations; see README.md, "Free-running trials")
+POSITION_NOISE = 0.5            # m (DGPS)
+HEADING_NOISE_DEG = 0.1         # deg (gyro compass)
+SPEED_NOISE = 0.02              # m/s, u and v (speed log / GNSS Doppler)
+RATE_NOISE_DEG = 0.02           # deg/s, p and r (rate gyros)
+ROLL_NOISE_DEG = 0.05           # deg (motion reference unit)
+RUDDER_NOISE_DEG = 0.1          # deg (rudder angle indicator)
+RPS_NOISE_REL = 0.001           # x n (shaft tachometer)
+
+
+@dataclass(frozen=True)
+class FreeRunSpec:
+    """One free-running trial: ``kind`` "zigzag" or "turn", rudder angle (deg), switching heading
+    (deg, zigzag), ``side`` of the first rudder order (+1 starboard, -1 port), duration after the
+    rudder order (s)."""
+
+    kind: str
+    delta_deg: float
+    psi_switch_deg: float
+    side: int
+    duration: float
+
+    @property
+    def label(self) -> str:
+        side = "starboard" if self.side > 0 else "port"
+        if self.kind == "zigzag":
+            return f"zigzag {self.delta_deg:g}/{self.psi_switch_deg:g}, {side} first"
+        return f"turning circle {self.delta_deg:g} deg to {side}"
+
+
+def free_running_matrix() -> list[FreeRunSpec]:
+    """10/10 and 20/20 zigzags and 35 deg turning circles, each to starboard and to port."""
+    runs = []
+    for side in (1, -1):
+        runs += [FreeRunSpec("zigzag", 10.0, 10.0, side, 500.0), FreeRunSpec("zigzag", 20.0, 20.0, side, 400.0),
+                 FreeRunSpec("turn", 35.0, 0.0, side, 620.0)]
+    return runs
+
+
+def simulate_free_running(ship: ContainerShip, specs: list[FreeRunSpec], U0: float) -> dict:
+    """Integrate the published equations for all trials at once (arrays over trials).
+
+    The rudder follows its order at RUDDER_RATE_DEG; a zigzag's order switches side when the heading
+    passes the switching angle; the propeller holds n_SP(U0).  Returns noise-free arrays (trials x
+    samples at FS) t, u, v, p, r, phi, psi, x, y, delta, n, thrust and udot, vdot, pdot, rdot.
+    """
+    m = len(specs)
+    n_rps = np.full(m, float(ship.self_propulsion_rps(U0)))
+    dmax = np.deg2rad([s.delta_deg for s in specs])
+    psw = np.array([np.deg2rad(s.psi_switch_deg) if s.kind == "zigzag" else np.inf for s in specs])
+    side = np.array([float(s.side) for s in specs])
+    t_end = APPROACH + max(s.duration for s in specs)
+    n_steps = int(round(t_end / FREE_RUNNING_DT))
+    per_sample = int(round(1.0 / (FS * FREE_RUNNING_DT)))
+    rate = np.deg2rad(RUDDER_RATE_DEG) * FREE_RUNNING_DT
+
+    def rhs(y, delta):
+        u, v, p, r, phi, psi = y[:, 0], y[:, 1], y[:, 2], y[:, 3], y[:, 4], y[:, 5]
+        nudot = ship.mss_accelerations(u, v, p, r, phi, delta, n_rps)
+        c, s_ = np.cos(psi), np.sin(psi)
+        return np.column_stack([nudot, p, r * np.cos(phi), u * c - v * np.cos(phi) * s_, u * s_ + v * np.cos(phi) * c])
+
+    y = np.zeros((m, 8))               # u, v, p, r, phi, psi, x, y
+    y[:, 0] = U0
+    delta = np.zeros(m)
+    order = side.copy()
+    keep = {k: [] for k in ("t", "u", "v", "p", "r", "phi", "psi", "x", "y", "delta")}
+    for k in range(n_steps + 1):
+        t = k * FREE_RUNNING_DT
+        if t >= APPROACH - 1e-9:
+            # zigzag: reverse when the heading passes the switching angle on the ordered side
+            order = np.where((order > 0) & (y[:, 5] >= psw), -1.0, np.where((order < 0) & (y[:, 5] <= -psw), 1.0, order))
+            delta = delta + np.clip(order * dmax - delta, -rate, rate)
+        if k % per_sample == 0:
+            for j, name in enumerate(("u", "v", "p", "r", "phi", "psi", "x", "y")):
+                keep[name].append(y[:, j].copy())
+            keep["delta"].append(delta.copy())
+            keep["t"].append(np.full(m, t))
+        if k == n_steps:
+            break
+        k1 = rhs(y, delta)
+        k2 = rhs(y + 0.5 * FREE_RUNNING_DT * k1, delta)
+        k3 = rhs(y + 0.5 * FREE_RUNNING_DT * k2, delta)
+        k4 = rhs(y + FREE_RUNNING_DT * k3, delta)
+        y = y + FREE_RUNNING_DT / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+    out = {name: np.column_stack(values) for name, values in keep.items()}
+    shape = out["u"].shape
+    flat = {name: out[name].ravel() for name in ("u", "v", "p", "r", "phi", "delta")}
+    nudot = ship.mss_accelerations(flat["u"], flat["v"], flat["p"], flat["r"], flat["phi"], flat["delta"],
+                                   np.repeat(n_rps, shape[1]))
+    for j, name in enumerate(("udot", "vdot", "pdot", "rdot")):
+        out[name] = nudot[:, j].reshape(shape)
+    out["n"] = np.repeat(n_rps[:, None], shape[1], axis=1)
+    out["thrust"] = ship.propeller(out["u"], out["v"], out["r"], out["n"])["T"]
+    return out
+
+
+def free_running_trials(seed: int = 1) -> tuple[dict, pd.DataFrame, pd.DataFrame, pd.DataFrame]:
+    """The container ship's free-running trials: (vessel dict, runs, noisy time series, truth).
+
+    The vessel particulars are those of ``container_son_nomoto``.  ``X, Y, K, N`` are the force of
+    the water on the free hull, tau_H = M_RB nu_dot + C_RB(nu) nu (= F - M_A nu_dot + C_RB nu of the
+    published model, by the self-check's identity).  The runs' ``U`` is the mean speed over ground of
+    the run (the reader checks U against the samples' speed; a turning ship slows to half its speed),
+    ``approach_speed`` the speed before the rudder order.
+    """
+    ship = ContainerShip()
+    specs = free_running_matrix()
+    U0 = ship.U0
+    sim = simulate_free_running(ship, specs, U0)
+    rng = np.random.default_rng([seed, 2])
+    frames, rows = [], []
+    for i, spec in enumerate(specs):
+        n_samples = int(round((APPROACH + spec.duration) * FS)) + 1
+        col = {name: sim[name][i, :n_samples] for name in sim}
+        nu = np.column_stack([col["u"], col["v"], col["p"], col["r"]])
+        nudot = np.column_stack([col["udot"], col["vdot"], col["pdot"], col["rdot"]])
+        tau = nudot @ ship.M_RB.T + ship.coriolis_rb(nu)
+        run_id = f"F{i + 1:03d}"
+        df = pd.DataFrame({"run": run_id, "t": col["t"]})
+        for name in ("u", "v", "p", "r", "phi", "delta", "n", "thrust"):
+            df[name] = col[name]
+        for j, dof in enumerate(ship.dofs):
+            df[dof] = tau[:, j]
+        for name in ("x", "y", "psi"):
+            df[name] = col[name]
+        for name in ("udot", "vdot", "pdot", "rdot"):
+            df[name] = col[name]
+        frames.append(df)
+        speed = float(np.mean(np.hypot(col["u"], col["v"])))
+        rows.append(dict(run=run_id, test_type="other", U=round(speed, 4), delta_deg=spec.side * spec.delta_deg,
+                         approach_speed=U0,
+                         note=f"free running: {spec.label}; approach {U0:g} m/s for {APPROACH:g} s, rudder order at "
+                              f"t = {APPROACH:g} s, rate {RUDDER_RATE_DEG:g} deg/s; n = {col['n'][0]:.4f} rps held "
+                              f"(self-propulsion at {U0:g} m/s); U = mean speed over ground"))
+    truth = pd.concat(frames, ignore_index=True)
+    measured = truth.drop(columns=["udot", "vdot", "pdot", "rdot"]).copy()
+    n = len(measured)
+    for j, dof in enumerate(ship.dofs):
+        ref = 0.5 * ship.rho * U0**2 * ship.L ** (2 + int(ship.rotational[j]))
+        sigma = FORCE_NOISE_REL * truth[dof].std() + FORCE_NOISE_ABS * ref
+        measured[dof] = truth[dof] + sigma * rng.standard_normal(n)
+    sigmas = {"x": POSITION_NOISE, "y": POSITION_NOISE, "psi": np.deg2rad(HEADING_NOISE_DEG), "u": SPEED_NOISE,
+              "v": SPEED_NOISE, "p": np.deg2rad(RATE_NOISE_DEG), "r": np.deg2rad(RATE_NOISE_DEG),
+              "phi": np.deg2rad(ROLL_NOISE_DEG), "delta": np.deg2rad(RUDDER_NOISE_DEG)}
+    for name, sigma in sigmas.items():
+        measured[name] = truth[name] + sigma * rng.standard_normal(n)
+    measured["n"] = truth["n"] * (1 + RPS_NOISE_REL * rng.standard_normal(n))
+    mean_thrust = truth.groupby("run", sort=False)["thrust"].transform("mean").to_numpy()
+    measured["thrust"] = truth["thrust"] + THRUST_NOISE_REL * mean_thrust * rng.standard_normal(n)
+    vessel = ship.vessel()
+    vessel["source"] = ("Synthetic free-running trials generated by datasets/generate.py from the Son & Nomoto (1981/1982) "
+                        "container ship as implemented in MSS CRAFT/SHIP/models/container.m (Fossen, MIT licence; commit "
+                        "736b2c08): zigzags and turning circles integrated from the published equations with the "
+                        "propeller at its self-propulsion rate. Particulars as in container_son_nomoto. "
+                        "See datasets/README.md.")
+    return vessel, pd.DataFrame(rows), measured, truth
+
+
+# ------------------------------------------------------------------------------------------------
 # Self-check
 # ------------------------------------------------------------------------------------------------
 class SelfCheckError(AssertionError):
@@ -803,9 +984,10 @@ def self_check(n_states: int = 200, seed: int = 12345, verbose: bool = True) -> 
 # Command line
 # ------------------------------------------------------------------------------------------------
 def main(argv: list[str] | None = None) -> int:
-    """Run the self-check, generate both campaigns and write them under ``--out``."""
+    """Run the self-check, generate both campaigns and the free-running trials, write them under ``--out``."""
     parser = argparse.ArgumentParser(
-        description="Generate the synthetic PMM campaigns container_son_nomoto and mariner.",
+        description="Generate the synthetic PMM campaigns container_son_nomoto and mariner, and the container's "
+                    "free-running trials container_free_running.",
         epilog="example: python datasets/generate.py --out datasets --seed 1")
     parser.add_argument("--out", type=Path, default=Path(__file__).resolve().parent,
                         help="output folder (default: the folder holding this script)")
@@ -824,6 +1006,11 @@ def main(argv: list[str] | None = None) -> int:
         size = (args.out / name / "timeseries.csv").stat().st_size
         print(f"{name}: {len(runs)} runs, {len(ts)} samples, timeseries.csv {size / 1e6:.2f} MB "
               f"-> {args.out / name}")
+    vessel, runs, ts, _ = free_running_trials(seed=args.seed)
+    write_campaign(args.out, FREE_RUNNING_NAME, vessel, runs, ts)
+    size = (args.out / FREE_RUNNING_NAME / "timeseries.csv").stat().st_size
+    print(f"{FREE_RUNNING_NAME}: {len(runs)} free-running trials, {len(ts)} samples, timeseries.csv {size / 1e6:.2f} MB "
+          f"-> {args.out / FREE_RUNNING_NAME}")
     return 0
 
 

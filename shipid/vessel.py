@@ -4,6 +4,11 @@ A vessel file holds the particulars, the model (kind, DOFs, options, term list),
 (value, unit, status, standard error), their covariance, the validity envelope and the provenance.
 It is plain JSON — no pickle, no code.  Floats are written with Python's shortest round-trip repr, so
 loading a saved model and evaluating it gives bit-for-bit the forces of the model that was saved.
+
+An optional ``"propeller"`` section holds an identified thrust model (:class:`PropellerModel`): the
+thrust coefficient K_T as a polynomial in the apparent advance ratio J_s = u/(n D), so that a
+simulation can hold the propeller's rate n and let the thrust follow the speed.  Files without it
+stay valid (the simulations then hold the approach thrust).
 """
 from __future__ import annotations
 
@@ -19,10 +24,114 @@ from shipid.errors import VesselFileError
 from shipid.models import model_from_spec
 from shipid.models.base import Kinematics, SymbolicKinematics
 
-__all__ = ["Vessel", "load_vessel", "SCHEMA", "Particulars"]
+__all__ = ["Vessel", "PropellerModel", "load_vessel", "SCHEMA", "Particulars"]
 
 SCHEMA = "shipid.vessel/1"
 _KNOWN_SCHEMAS = (SCHEMA, "shipid.vessel/0")
+
+
+@dataclasses.dataclass
+class PropellerModel:
+    """Thrust of the propeller from its rate and the ship's speed, identified from a campaign.
+
+    T = ρ n|n| D⁴ K_T(J_s),  K_T(J_s) = Σ_k kt[k] J_s^k,  J_s = u/(n D)
+
+    with u the surge speed through the water (m/s), n the rate (1/s, ahead > 0), D the diameter (m)
+    and ρ the water density (kg/m³).  J_s is the *apparent* advance ratio (ship speed, not the
+    propeller's inflow): the wake fraction w is folded into the coefficients, so kt[1] is
+    (1 − w) times the slope of the open-water curve.  Valid ahead (n > 0) over ``J_range``.
+
+    diameter : D (m); kt : polynomial coefficients, constant first (-); kt_stderr, kt_covariance :
+    their standard errors and covariance; J_range : [min, max] of J_s in the fitting data;
+    statistics : n_samples, rms, r2 of the K_T fit; selection, note : how the data were chosen.
+    """
+
+    diameter: float
+    kt: tuple
+    kt_stderr: tuple = ()
+    kt_covariance: tuple = ()
+    J_range: tuple = ()
+    statistics: dict = dataclasses.field(default_factory=dict)
+    selection: str = ""
+    note: str = ""
+
+    @property
+    def degree(self) -> int:
+        return len(self.kt) - 1
+
+    def kt_of(self, J):
+        """K_T (-) at the apparent advance ratio ``J`` (array or casadi expression)."""
+        out = 0.0 * J + self.kt[-1]
+        for a in reversed(self.kt[:-1]):
+            out = out * J + a
+        return out
+
+    def thrust(self, u, n, rho):
+        """T (N) at surge speed ``u`` (m/s) and rate ``n`` (1/s, > 0); arrays or casadi expressions."""
+        D = self.diameter
+        return rho * n * abs(n) * D**4 * self.kt_of(u / (n * D))
+
+    def rps_for_thrust(self, thrust: float, u: float, rho: float) -> float:
+        """The rate n > 0 (1/s) giving ``thrust`` (N) at speed ``u`` (m/s): the positive root of
+        ρ D⁴ Σ a_k (u/D)^k n^(2−k) = T whose J_s lies nearest the fitted range."""
+        D, T = self.diameter, float(thrust)
+        shift = max(self.degree - 2, 0)   # multiply through by n^shift: a polynomial in n
+        by_power = np.zeros(3 + shift)
+        for k, a in enumerate(self.kt):
+            by_power[2 - k + shift] += rho * D**4 * a * (u / D) ** k
+        by_power[shift] -= T
+        roots = np.roots(np.trim_zeros(by_power[::-1], "f"))
+        real = [r.real for r in roots if abs(r.imag) <= 1e-9 * max(abs(r), 1.0) and r.real > 0]
+        if not real:
+            raise ValueError(f"no propeller rate gives T = {T:.4g} N at u = {u:.4g} m/s with this K_T curve")
+        mid = float(np.mean(self.J_range)) if len(self.J_range) == 2 else 0.7
+        return float(min(real, key=lambda n: abs(u / (n * D) - mid)))
+
+    def to_dict(self) -> dict:
+        return _plain({"diameter": self.diameter, "kt": list(self.kt), "kt_stderr": list(self.kt_stderr),
+                       "kt_covariance": [list(r) for r in self.kt_covariance], "J_range": list(self.J_range),
+                       "statistics": dict(self.statistics), "selection": self.selection, "note": self.note,
+                       "equation": "T = rho n|n| D^4 KT(Js), KT = sum kt[k] Js^k, Js = u/(n D)"})
+
+    @classmethod
+    def from_dict(cls, data, source="<dict>") -> "PropellerModel":
+        def fail(message, column, expected):
+            raise VesselFileError(message, file=source, column=f"propeller.{column}", expected=expected)
+
+        if not isinstance(data, dict):
+            raise VesselFileError("not an object", file=source, column="propeller",
+                                  expected="an object with diameter and kt (or no propeller section)")
+        D = data.get("diameter")
+        if isinstance(D, bool) or not isinstance(D, (int, float)) or not np.isfinite(D) or D <= 0:
+            fail(f"bad diameter {D!r}", "diameter", "a positive number (m)")
+        kt = data.get("kt")
+        if not isinstance(kt, list) or not 2 <= len(kt) <= 4 or not all(_finite_number(a) for a in kt):
+            fail(f"bad coefficients {kt!r}", "kt", "a list of 2 to 4 finite numbers, constant first")
+        if not kt[0] > 0:
+            fail("K_T must have a positive constant term and a slope", "kt", "[KT0 > 0, slope, ...]")
+        stderr = data.get("kt_stderr", [])
+        if not isinstance(stderr, list) or (stderr and len(stderr) != len(kt)) or \
+                not all(a is None or _finite_number(a) for a in stderr):
+            fail("bad standard errors", "kt_stderr", f"{len(kt)} numbers (null when unknown) or absent")
+        cov = data.get("kt_covariance", [])
+        if not isinstance(cov, list) or (cov and (len(cov) != len(kt) or not all(
+                isinstance(r, list) and len(r) == len(kt) and all(a is None or _finite_number(a) for a in r) for r in cov))):
+            fail("bad covariance", "kt_covariance", f"{len(kt)} x {len(kt)} numbers or absent")
+        J_range = data.get("J_range", [])
+        if not isinstance(J_range, list) or (J_range and (len(J_range) != 2 or not all(_finite_number(a) for a in J_range))):
+            fail("bad range", "J_range", "[J_min, J_max] or absent")
+        statistics = data.get("statistics", {})
+        if not isinstance(statistics, dict):
+            fail("not an object", "statistics", "an object")
+        return cls(float(D), tuple(float(a) for a in kt),
+                   tuple(np.nan if a is None else float(a) for a in stderr),
+                   tuple(tuple(np.nan if a is None else float(a) for a in r) for r in cov),
+                   tuple(float(a) for a in J_range), dict(statistics), str(data.get("selection", "")),
+                   str(data.get("note", "")))
+
+
+def _finite_number(a) -> bool:
+    return not isinstance(a, bool) and isinstance(a, (int, float)) and bool(np.isfinite(a))
 
 
 @dataclasses.dataclass
@@ -30,7 +139,8 @@ class Vessel:
     """Particulars + model + coefficients: the object pipelines consume.
 
     ``forces(nu, phi, nudot, delta, thrust)`` gives the hydrodynamic force of the water on the hull
-    (N, N m) for body velocities ``nu`` = [u, v, p, r] (m/s, rad/s).
+    (N, N m) for body velocities ``nu`` = [u, v, p, r] (m/s, rad/s).  ``propeller`` is the optional
+    identified thrust model (:class:`PropellerModel`), None when the file has none.
     """
 
     particulars: Particulars
@@ -40,6 +150,7 @@ class Vessel:
     envelope: dict
     provenance: dict
     fit: dict = dataclasses.field(default_factory=dict)
+    propeller: PropellerModel | None = None
 
     @property
     def name(self) -> str:
@@ -84,7 +195,7 @@ class Vessel:
         fit = {"metrics": result.metrics, "statistics": {k: v for k, v in result.statistics.items()},
                "condition_number": result.diagnostics["condition_number"], "warnings": result.diagnostics["warnings"]}
         return cls(result.particulars, result.model, coefficients, np.asarray(result.covariance, dtype=float),
-                   dict(result.envelope), provenance, _plain(fit))
+                   dict(result.envelope), provenance, _plain(fit), getattr(result, "propeller", None))
 
     # --- evaluation ------------------------------------------------------------------------------
     def forces(self, nu, phi=0.0, nudot=None, delta=None, thrust=None) -> np.ndarray:
@@ -167,7 +278,7 @@ class Vessel:
 
     # --- file ------------------------------------------------------------------------------------
     def to_dict(self) -> dict:
-        return {
+        out = {
             "schema": SCHEMA,
             "particulars": _plain(self.particulars.to_dict()),
             "model": {**self.model.spec(), "terms": [
@@ -178,6 +289,9 @@ class Vessel:
             "provenance": _plain(self.provenance),
             "fit": _plain(self.fit),
         }
+        if self.propeller is not None:
+            out["propeller"] = self.propeller.to_dict()
+        return out
 
     def save(self, path) -> Path:
         return atomic_write_text(path, json.dumps(self.to_dict(), indent=1, allow_nan=False) + "\n")
@@ -272,7 +386,11 @@ def vessel_from_dict(data, source="<dict>") -> Vessel:
     if not isinstance(envelope, dict):
         fail("not an object", column="envelope", expected="ranges of U, v', r', p, phi and valid_at_low_speed")
     envelope.setdefault("valid_at_low_speed", model.valid_at_low_speed)
-    return Vessel(particulars, model, coefficients, matrix, envelope, data.get("provenance") or {}, data.get("fit") or {})
+    propeller = None
+    if data.get("propeller") is not None:
+        propeller = PropellerModel.from_dict(data["propeller"], source=source)
+    return Vessel(particulars, model, coefficients, matrix, envelope, data.get("provenance") or {}, data.get("fit") or {},
+                  propeller)
 
 
 def _upgrade(data: dict) -> dict:

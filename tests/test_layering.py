@@ -9,7 +9,7 @@ ROOT = Path(__file__).resolve().parents[1] / "shipid"
 
 # layer of each subpackage / module (lower number = lower layer)
 LAYERS = {
-    "errors": 0, "atomic": 0, "units": 0, "kinetics": 0,
+    "errors": 0, "atomic": 0, "units": 0, "kinetics": 0, "validation": 0,
     "data": 1, "models": 2, "vessel": 3, "identify": 4, "synthetic": 4, "simulate": 5,
     "environment": 5, "thrusters": 5, "execute": 5,
     "capability": 6, "dp": 6, "mooring": 6,
@@ -45,7 +45,7 @@ def test_lower_layers_do_not_import_higher_ones():
             target = module.split(".")[1]
             target_layer = LAYERS.get(target)
             # the capability pipeline's orchestration (pipeline.py, cli.py) writes its report section
-            ui = name == "capability" and path.name in ("pipeline.py", "cli.py") and target == "report"
+            ui = name in ("capability", "dp") and path.name in ("pipeline.py", "cli.py") and target == "report"
             if target_layer is not None and target_layer > layer and not ui:
                 problems.append(f"{path.relative_to(ROOT)} imports {module}")
     assert not problems, problems

@@ -1,6 +1,10 @@
 """Cross-check against the published model: the Son & Nomoto container ship itself (MSS container.m,
 as implemented by datasets/generate.py) steers a 10/10 zigzag; the Lagrangian model identified from
-the PMM campaign generated from it must steer the same zigzag."""
+the PMM campaign generated from it must steer the same zigzag.
+
+Two checks: the plain fit with the approach thrust held (as before the propeller model existed), and
+the fit with the rudder's thrust terms linked by momentum theory with the propeller holding its rate
+as the published model's does (like for like) — held to tighter limits."""
 from __future__ import annotations
 
 import dataclasses
@@ -41,17 +45,33 @@ def test_identified_lagrangian_steers_like_the_published_model(container_campaig
     fitted = fit_model(container_campaign, model_for_campaign("lagrangian", container_campaign)).to_vessel()
     # the published equations have no rigid-body coupling through zG: compare like with like
     fitted.particulars = dataclasses.replace(fitted.particulars, zG=0.0)
-    identified = zigzag(fitted, U=U, duration=600.0, dt=0.2)
+    identified = zigzag(fitted, U=U, duration=600.0, dt=0.2, propulsion="thrust")
     ref_over, id_over = reference.overshoots_deg(), identified.overshoots_deg()
     assert len(ref_over) >= 3 and len(id_over) >= 3
     for a, b in zip(ref_over[:3], id_over[:3]):
         assert abs(a - b) < 1.0, (ref_over, id_over)
-    # the heading cycles coincide at first; the identified model then reverses a little later each
-    # cycle (it holds the approach thrust, the published model a fixed propeller rate whose thrust
-    # rises as the ship slows), so only the first two reversals are held to 5 % and 10 %
+    # the heading cycles coincide at first; this model then reverses a little later each cycle (it
+    # holds the approach thrust, the published model a fixed propeller rate whose thrust rises as the
+    # ship slows), so only the first two reversals are held to 5 % and 10 %
 
     def reversals(result):
         return result.t[1:][np.diff(result.signals["turning"]) != 0]
 
     t_ref, t_id = reversals(reference)[:2], reversals(identified)[:2]
     assert abs(t_id[0] - t_ref[0]) <= 0.05 * t_ref[0] and abs(t_id[1] - t_ref[1]) <= 0.10 * t_ref[1], (t_ref, t_id)
+
+
+def test_linked_fit_with_the_propeller_held_steers_like_the_published_model(container_campaign):
+    from manoeuvre_helpers import container_vessel, published_accelerations
+
+    U = 7.0
+    reference = zigzag_of(published_accelerations(U), U, steer=1.0, duration=600.0, dt=0.2)
+    identified = zigzag(container_vessel(linked=True, zG_zero=True), U=U, duration=600.0, dt=0.2)
+    assert identified.settings["propulsion_mode"] == "propeller"
+    ref_over, id_over = reference.overshoots_deg(), identified.overshoots_deg()
+    assert len(ref_over) >= 3 and len(id_over) >= 3
+    for a, b in zip(ref_over[:3], id_over[:3]):
+        assert abs(a - b) < 1.0, (ref_over, id_over)
+    t_ref = np.array(reference.metrics["execute_times_s"][1:4])
+    t_id = np.array(identified.metrics["execute_times_s"][1:4])
+    assert np.all(np.abs(t_id / t_ref - 1) <= 0.03), (t_ref, t_id)

@@ -7,9 +7,7 @@ key and what would have been accepted.
 """
 from __future__ import annotations
 
-import math
-
-from shipid.errors import PipelineError
+from shipid.validation import boolean as _bool, choice as _choice, fail as _fail, number as _number, numbers as _numbers, text as _text
 
 __all__ = ["validate_options", "KEYS", "METHODS"]
 
@@ -19,54 +17,6 @@ CHOICES = {"wind": ("dnv", "blocks", "coefficients"), "current_model": ("model",
 KEYS = {"vessel", "thrusters", "method", "currents", "waves", "tp", "step_deg", "failures", "wind", "current_model",
         "drift", "dynamic_factor", "wave_offset_deg", "current_offset_deg", "tol", "surrogate", "scheduler", "v_max",
         "surrogate_hs", "surrogate_currents", "surrogate_step_deg", "title"}
-
-
-def _fail(key, message, expected, file=None):
-    raise PipelineError(message, file=file, column=key, expected=expected)
-
-
-def _number(key, value, expected, low=None, low_open=False, high=None, file=None):
-    if isinstance(value, str):
-        try:
-            value = float(value)
-        except ValueError:
-            _fail(key, f"'{key}' must be a number, got {value!r}", expected, file)
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
-        _fail(key, f"'{key}' must be a finite number, got {value!r}", expected, file)
-    value = float(value)
-    if low is not None and (value < low or (low_open and value == low)):
-        _fail(key, f"'{key}' = {value:g} is out of range", expected, file)
-    if high is not None and value > high:
-        _fail(key, f"'{key}' = {value:g} is out of range", expected, file)
-    return value
-
-
-def _numbers(key, value, expected, file=None):
-    if isinstance(value, (int, float)) and not isinstance(value, bool):
-        value = [value]                                   # a scalar: one value
-    if not isinstance(value, (list, tuple)) or not value:
-        _fail(key, f"'{key}' must be a non-empty list of numbers, got {value!r}", expected, file)
-    return tuple(_number(key, v, expected, low=0.0, file=file) for v in value)
-
-
-def _choice(key, value, allowed, file=None):
-    if not isinstance(value, str) or value not in allowed:
-        _fail(key, f"unknown {key} {value!r}", " | ".join(allowed), file)
-    return value
-
-
-def _bool(key, value, file=None):
-    if not isinstance(value, bool):
-        _fail(key, f"'{key}' must be true or false, got {value!r}", "true | false", file)
-    return value
-
-
-def _text(key, value, file=None, required=False):
-    if value is None or (value == "" and not required):
-        return None
-    if not isinstance(value, str) or not value:
-        _fail(key, f"'{key}' must be a text, got {value!r}", "a string", file)
-    return value
 
 
 def validate_options(opts: dict, file=None, given=None) -> tuple[dict, list[str]]:

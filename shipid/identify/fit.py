@@ -37,7 +37,7 @@ def fit_model(campaign, model, estimator=None, *, fixed=None, links=None, reweig
     from shipid.identify.nonlinear import NonlinearLS
 
     if isinstance(estimator, NonlinearLS):
-        return estimator.fit_campaign(campaign, model, fixed=fixed, links=links)
+        return _with_propeller(estimator.fit_campaign(campaign, model, fixed=fixed, links=links), campaign)
     estimator = OLS() if estimator is None else estimator
     part = campaign.particulars
     design = build_design(model, campaign) if design is None else design
@@ -106,6 +106,14 @@ def fit_model(campaign, model, estimator=None, *, fixed=None, links=None, reweig
             f"{n} = {result.coefficients[n].value:.4g} {result.coefficients[n].unit}" for n in set_by_model)
             + (" (Xudot: Söding's estimate, the campaign has no surge acceleration)" if "Xudot" in set_by_model else "")
             + (_low_speed_note(model) if "Xlin" in set_by_model else "")]
+    return _with_propeller(result, campaign)
+
+
+def _with_propeller(result, campaign):
+    """Attach the propeller's thrust model when the campaign measured n and T and the diameter is known."""
+    from shipid.identify.propeller import propeller_for_campaign
+
+    result.propeller = propeller_for_campaign(campaign, result.diagnostics.setdefault("notes", []))
     return result
 
 

@@ -34,7 +34,8 @@ class FitResult:
     ``covariance`` (p × p over all coefficients, zeros for fixed ones), ``metrics`` (per DOF, SI),
     ``statistics`` (n_obs, n_free, aic, bic, sigma per DOF), ``diagnostics`` (condition number, VIF,
     correlated pairs, warnings), ``envelope`` (ranges covered by the data), ``settings`` (estimator,
-    weights), ``campaign`` (source, hash, acceleration sources).
+    weights), ``campaign`` (source, hash, acceleration sources), ``propeller`` (the identified
+    :class:`~shipid.vessel.PropellerModel` when the campaign measured n and thrust, else None).
     """
 
     model: object
@@ -47,6 +48,7 @@ class FitResult:
     envelope: dict
     settings: dict
     campaign: dict = field(default_factory=dict)
+    propeller: object = None
 
     @property
     def names(self) -> list:

@@ -55,6 +55,10 @@ def _worst_runs(comparison, n: int = 6) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
+def _or_nan(value):
+    return np.nan if value is None else float(value)
+
+
 def write_comparison_report(comparison, out_dir, harmonic=None, harmonic_summary=None) -> Path:
     """Write the report folder atomically; returns the path of report.html."""
     campaign = comparison.campaign
@@ -161,24 +165,38 @@ def write_comparison_report(comparison, out_dir, harmonic=None, harmonic_summary
             harmonic.to_csv(tmp / "harmonic_runs.csv", index=False, float_format="%.8g")
         # --- zigzag with the fitted models
         if campaign.has_rudder:
-            from shipid.simulate import zigzag
+            from shipid.simulate import imo_criteria, zigzag
+            from shipid.simulate.manoeuvres import envelope_warnings
 
             rep.heading("Zigzag 10/10 with the fitted models")
-            results = {name: zigzag(fit.to_vessel(), dt=0.2) for name, fit in comparison.full_fits.items()}
+            fitted = {name: fit.to_vessel() for name, fit in comparison.full_fits.items()}
+            results = {name: zigzag(vessel, dt=0.2) for name, vessel in fitted.items()}
             fig = zigzag_figure(results, f"10/10 zigzag at U0 = {campaign.particulars.U0:.3g} m/s")
             save_figure(fig, tmp / "zigzag")
             rep.figure(fig, "simulated 10/10 zigzag (rudder rate 2.5 deg/s)")
             plt.close(fig)
-            rows = []
+            rows, notes = [], []
             for name, res in results.items():
-                over = res.overshoots_deg()
-                rows.append({"model": name, "diverged": res.settings["diverged"], "1st overshoot (deg)": over[0] if over else np.nan,
-                             "2nd overshoot (deg)": over[1] if len(over) > 1 else np.nan,
+                m = res.metrics
+                checks = {c["criterion"]: c for c in imo_criteria(campaign.particulars, res)}
+                first = checks.get("10°/10° zigzag: first overshoot", {})
+                second = checks.get("10°/10° zigzag: second overshoot", {})
+                rows.append({"model": name, "propulsion": res.settings["propulsion_mode"], "diverged": res.settings["diverged"],
+                             "1st overshoot (deg)": _or_nan(m.get("overshoot_1_deg")),
+                             "IMO limit 1st (deg)": _or_nan(first.get("limit")), "1st": first.get("status", ""),
+                             "2nd overshoot (deg)": _or_nan(m.get("overshoot_2_deg")),
+                             "IMO limit 2nd (deg)": _or_nan(second.get("limit")), "2nd": second.get("status", ""),
+                             "time to 2nd execute (s)": _or_nan(m.get("time_to_second_execute_s")),
                              "max roll (deg)": float(np.rad2deg(np.abs(res.signals["phi"]).max()))})
                 res.to_pandas().to_csv(tmp / f"zigzag_{name}.csv", index=False, float_format="%.6g")
+                notes += [f"{name}: {w}" for w in envelope_warnings(fitted[name], res)]
             rep.table(pd.DataFrame(rows), float_format="{:.3g}")
-            rep.text("IMO MSC.137(76) criteria for the 10/10 zigzag: first overshoot ≤ 10° when L/U < 10 s, "
-                     "≤ 20° when L/U ≥ 30 s (linear in between); second overshoot 15° more than those values.")
+            rep.text("IMO MSC.137(76) 5.3.3 for the 10/10 zigzag (L/V in s): first overshoot ≤ 10° if L/V < 10, "
+                     "5 + 0.5 L/V if 10 ≤ L/V < 30, 20° if L/V ≥ 30; second overshoot ≤ 25°, 17.5 + 0.75 L/V, 40° "
+                     "respectively. The propeller holds its rate when the model has a propeller section, else the "
+                     "approach thrust is held (column 'propulsion').")
+            for note in notes:
+                rep.note(note)
         # --- data notes
         rep.heading("Data")
         sources = {}

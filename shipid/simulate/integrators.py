@@ -39,11 +39,13 @@ INTEGRATORS = {"rk4": rk4_step, "euler": euler_step}
 
 
 def integrate_adaptive(plant, x0, t_end: float, inputs, params=None, rtol: float = 1e-6, atol: float = 1e-8,
-                       max_step: float = np.inf):
+                       max_step: float = np.inf, t_start: float = 0.0, **options):
     """Integrate a :class:`~shipid.simulate.plant.Plant` with scipy's adaptive RK45 (Dormand–Prince).
 
-    ``inputs(t, x) -> u`` gives the inputs (any state feedback allowed); returns scipy's solution
-    object (``sol.t``, ``sol.y``).  Used to check that a fixed step is small enough.
+    ``inputs(t, x) -> u`` gives the inputs (any state feedback allowed); the run goes from ``t_start``
+    to ``t_end`` (s); ``options`` go to scipy's ``solve_ivp`` (``events`` — e.g. the heading crossing
+    that switches a zigzag's rudder —, ``dense_output``, ``t_eval``).  Returns scipy's solution object.
+    Used to check that a fixed step is small enough.
     """
     from scipy.integrate import solve_ivp
 
@@ -53,5 +55,5 @@ def integrate_adaptive(plant, x0, t_end: float, inputs, params=None, rtol: float
     def rhs(t, x):
         return np.asarray(f(x, inputs(t, x), params)).ravel()
 
-    return solve_ivp(rhs, (0.0, float(t_end)), np.asarray(x0, float), method="RK45", rtol=rtol, atol=atol,
-                     max_step=max_step)
+    return solve_ivp(rhs, (float(t_start), float(t_end)), np.asarray(x0, float), method="RK45", rtol=rtol, atol=atol,
+                     max_step=max_step, **options)

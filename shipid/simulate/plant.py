@@ -190,3 +190,57 @@ class Plant:
         """3x3 surge-sway-yaw block of M_RB + M_A (kg, kg m, kg m²)."""
         M = self.M_rb + self.M_A
         return M[np.ix_(_DOF3, _DOF3)]
+
+
+class LinearPlant:
+    """A linear low-speed 3-DOF plant M ν̇ + D ν_r = τ (Fossen 2021 §7.5 DP model, no Coriolis terms),
+    with the same state, inputs and parameters as :class:`Plant` in 3 DOF: for published DP benchmark
+    vessels given as matrices (e.g. Fossen's supply vessel) rather than as a vessel file.
+
+    M, D : 3x3 surge-sway-yaw mass (rigid body + added) and linear damping matrices (SI).
+    """
+
+    ndof = 3
+    roll = False
+    dof_index = _DOF3
+
+    def __init__(self, M, D, name: str = "linear DP model"):
+        import casadi as ca
+
+        self.name = name
+        self.M = np.asarray(M, float)
+        self.D = np.asarray(D, float)
+        if self.M.shape != (3, 3) or self.D.shape != (3, 3):
+            raise ValueError("M and D must be 3x3 (surge, sway, yaw)")
+        if np.linalg.eigvalsh(0.5 * (self.M + self.M.T)).min() <= 0:
+            raise ValueError("the mass matrix M is not positive definite")
+        self.M_inv = np.linalg.inv(self.M)
+        self.state_names = STATE_NAMES[3]
+        self.input_names = INPUT_NAMES
+        self.param_names = PARAM_NAMES
+        x = ca.SX.sym("x", 6)
+        u = ca.SX.sym("u", len(INPUT_NAMES))
+        p = ca.SX.sym("p", len(PARAM_NAMES))
+        self._f = ca.Function("linear_plant", [x, u, p], [self.rhs(x, u, p)], ["x", "u", "p"], ["xdot"])
+
+    def rhs(self, x, u, p):
+        import casadi as ca
+
+        uu, vv, rr, psi = x[0], x[1], x[2], x[5]
+        c, s = ca.cos(psi), ca.sin(psi)
+        nu_r = ca.vertcat(uu - (p[0] * c + p[1] * s), vv - (-p[0] * s + p[1] * c), rr)
+        tau = ca.vertcat(u[0], u[1], u[3])
+        nudot = ca.mtimes(ca.DM(self.M_inv), tau - ca.mtimes(ca.DM(self.D), nu_r))
+        return ca.vertcat(nudot, uu * c - vv * s, uu * s + vv * c, rr)
+
+    function = Plant.function
+    updfcn = Plant.updfcn
+    state = Plant.state
+    index = Plant.index
+
+    def linear_damping(self, nu=None) -> np.ndarray:
+        return self.D.copy()
+
+    @property
+    def horizontal_mass(self) -> np.ndarray:
+        return self.M.copy()
