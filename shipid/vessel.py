@@ -192,6 +192,9 @@ class Vessel:
             "shipid_version": result.settings.get("shipid_version"),
             "date": result.settings.get("date"),
         }
+        if result.settings.get("auto_links"):
+            # coefficients linked by the fit on its own (the campaign did not separate them): how and why
+            provenance["auto_links"] = result.settings["auto_links"]
         fit = {"metrics": result.metrics, "statistics": {k: v for k, v in result.statistics.items()},
                "condition_number": result.diagnostics["condition_number"], "warnings": result.diagnostics["warnings"]}
         return cls(result.particulars, result.model, coefficients, np.asarray(result.covariance, dtype=float),
@@ -294,7 +297,29 @@ class Vessel:
         return out
 
     def save(self, path) -> Path:
-        return atomic_write_text(path, json.dumps(self.to_dict(), indent=1, allow_nan=False) + "\n")
+        return atomic_write_text(path, _text(self.to_dict()))
+
+    def save_if_changed(self, path) -> bool:
+        """Write the file unless ``path`` already holds exactly this file apart from ``provenance.date``
+        (the same fit made again); returns whether it wrote.  ``shipid demo`` regenerates the bundled
+        models/ this way, so that an unchanged fit leaves them untouched, their date the first fit's."""
+        path = Path(path)
+        data = self.to_dict()
+        try:
+            old_text = path.read_text(encoding="utf-8")
+            old_date = json.loads(old_text)["provenance"]["date"]
+        except (OSError, UnicodeDecodeError, json.JSONDecodeError, KeyError, TypeError):
+            old_text, old_date = None, None
+        if old_text is not None:
+            same = dict(data, provenance=dict(data["provenance"], date=old_date))
+            if _text(same) == old_text:
+                return False
+        atomic_write_text(path, _text(data))
+        return True
+
+
+def _text(data: dict) -> str:
+    return json.dumps(data, indent=1, allow_nan=False) + "\n"
 
 
 def _plain(obj):

@@ -1,7 +1,9 @@
 """Shared, cached pieces of the manoeuvre tests: the published Son & Nomoto model (datasets/generate.py),
-the container model identified from the bundled PMM campaign, and the free-running trials."""
+the container model identified from the bundled PMM campaign (the bundled vessel file, or a fresh fit),
+and the free-running trials."""
 from __future__ import annotations
 
+import copy
 import dataclasses
 import functools
 import importlib.util
@@ -14,6 +16,7 @@ ROOT = Path(__file__).resolve().parents[1]
 GENERATOR = ROOT / "datasets" / "generate.py"
 PMM = ROOT / "datasets" / "container_son_nomoto"
 FREE_RUNNING = ROOT / "datasets" / "container_free_running"
+BUNDLED = ROOT / "models" / "container_son_nomoto_lagrangian.vessel.json"
 
 
 @functools.lru_cache(maxsize=1)
@@ -53,24 +56,40 @@ def free_running_campaign():
 
 
 @functools.lru_cache(maxsize=4)
-def _container_fit(linked: bool):
+def container_fit(linked: bool = True):
+    """The Lagrangian fit of the PMM campaign: as ``shipid fit`` makes it (linked: the rudder's thrust
+    terms linked to its u² terms automatically, the campaign cannot separate them), or with
+    ``auto_links=False`` (the free split the campaign cannot determine).  Cached: do not modify."""
     from shipid.identify import fit_model
-    from shipid.identify.propeller import rudder_slipstream_links
     from shipid.models import model_for_campaign
 
     campaign = pmm_campaign()
-    model = model_for_campaign("lagrangian", campaign)
-    links = rudder_slipstream_links(model, campaign.particulars) if linked else None
-    return fit_model(campaign, model, links=links)
+    return fit_model(campaign, model_for_campaign("lagrangian", campaign), auto_links=linked)
 
 
 def container_vessel(linked: bool = True, zG_zero: bool = False):
     """A fresh copy of the Lagrangian container model identified from the PMM campaign.
 
     linked: the rudder's thrust terms linked to its u² terms by momentum theory (the campaign's rudder
-    runs are all at the self-propulsion point, so it cannot separate them); zG_zero: the published
-    equations have no rigid-body coupling through zG, so a like-for-like comparison drops it."""
-    vessel = _container_fit(linked).to_vessel()
+    runs are all at the self-propulsion point, so it cannot separate them; the fit's default); zG_zero:
+    the published equations have no rigid-body coupling through zG, so a like-for-like comparison drops it."""
+    vessel = container_fit(linked).to_vessel()
+    if zG_zero:
+        vessel.particulars = dataclasses.replace(vessel.particulars, zG=0.0)
+    return vessel
+
+
+@functools.lru_cache(maxsize=1)
+def _bundled():
+    from shipid.vessel import load_vessel
+
+    return load_vessel(BUNDLED)
+
+
+def bundled_vessel(zG_zero: bool = False):
+    """A fresh copy of the bundled vessel file models/container_son_nomoto_lagrangian.vessel.json (what
+    ``make demo`` writes and the pipelines read); zG_zero as for :func:`container_vessel`."""
+    vessel = copy.deepcopy(_bundled())
     if zG_zero:
         vessel.particulars = dataclasses.replace(vessel.particulars, zG=0.0)
     return vessel

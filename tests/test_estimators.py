@@ -23,6 +23,13 @@ def test_ridge_chooses_penalty_by_cross_validation_over_runs():
     assert result.settings["chosen"]["alpha_"] == ridge.alpha_
 
 
+def test_ridge_note_is_kept_beside_the_set_coefficients_note(lagrangian_clean):
+    campaign, model, _ = lagrangian_clean          # its low-speed drag is set, not fitted
+    notes = fit_model(campaign, model, Ridge(folds=3)).diagnostics["notes"]
+    assert any(n.startswith("ridge penalty") for n in notes), notes
+    assert any(n.startswith("set, not fitted: ") and "Xlin" in n for n in notes), notes
+
+
 def test_fixed_and_linked_coefficients(lagrangian_clean):
     campaign, model, truth = lagrangian_clean
     fixed = {"Yvdot": truth["Yvdot"]}

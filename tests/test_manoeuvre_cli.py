@@ -6,14 +6,14 @@ import json
 import pandas as pd
 import pytest
 
-from manoeuvre_helpers import FREE_RUNNING, PMM, container_vessel
+from manoeuvre_helpers import FREE_RUNNING, PMM, bundled_vessel
 from shipid.cli import main
 
 
 @pytest.fixture(scope="module")
 def vessel_file(tmp_path_factory):
     path = tmp_path_factory.mktemp("mcli") / "container.vessel.json"
-    container_vessel(linked=True).save(path)
+    bundled_vessel().save(path)
     return path
 
 

@@ -1,5 +1,5 @@
-"""Replay of the free-running trials: the identified model reproduces the zigzags it never saw; a
-deliberately wrong one (yaw damping halved) does clearly worse."""
+"""Replay of the free-running trials: the bundled identified model (models/container_son_nomoto_lagrangian.vessel.json)
+reproduces the zigzags it never saw; a deliberately wrong one (yaw damping halved) does clearly worse."""
 from __future__ import annotations
 
 import copy
@@ -8,7 +8,7 @@ import dataclasses
 import numpy as np
 import pytest
 
-from manoeuvre_helpers import container_vessel, free_running_campaign, pmm_campaign
+from manoeuvre_helpers import bundled_vessel, free_running_campaign, pmm_campaign
 from shipid.errors import CampaignError
 from shipid.simulate import free_running_runs, replay
 
@@ -20,7 +20,7 @@ def trials():
 
 @pytest.fixture(scope="module")
 def identified():
-    return container_vessel(linked=True)
+    return bundled_vessel()
 
 
 @pytest.fixture(scope="module")

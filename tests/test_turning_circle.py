@@ -1,11 +1,11 @@
-"""Turning circles: the identified container model against the published Son & Nomoto equations, and
-the metric definitions on exact circles."""
+"""Turning circles: the bundled container model (models/container_son_nomoto_lagrangian.vessel.json, as
+``make demo`` fits it) against the published Son & Nomoto equations, and the metric definitions on exact circles."""
 from __future__ import annotations
 
 import numpy as np
 import pytest
 
-from manoeuvre_helpers import container_vessel, published_accelerations
+from manoeuvre_helpers import bundled_vessel, published_accelerations
 from shipid.simulate import turning_circle, turning_circle_of
 from shipid.simulate.manoeuvre_metrics import fit_circle, turning_metrics
 
@@ -14,7 +14,8 @@ U = 7.0
 
 @pytest.fixture(scope="module")
 def identified():
-    return container_vessel(linked=True, zG_zero=True)
+    # the published equations have no rigid-body coupling through zG: compare like with like
+    return bundled_vessel(zG_zero=True)
 
 
 @pytest.fixture(scope="module")

@@ -36,6 +36,26 @@ def test_round_trip_is_bit_exact(vessel_and_file):
     assert loaded.dofs == vessel.dofs and loaded.model_kind == vessel.model_kind
 
 
+def test_save_if_changed_ignores_only_the_date(vessel_and_file, tmp_path):
+    vessel, path = vessel_and_file
+    copy_path = tmp_path / "copy.vessel.json"
+    copy_path.write_bytes(path.read_bytes())
+    again = load_vessel(copy_path)
+    again.provenance = dict(again.provenance, date="2999-01-01T00:00:00+00:00")   # the same fit, made later
+    before = copy_path.read_bytes()
+    assert again.save_if_changed(copy_path) is False and copy_path.read_bytes() == before
+    name = vessel.model.names[1]
+    again.coefficients[name] = dict(again.coefficients[name], value=2.0 * again.coefficients[name]["value"] + 1.0)
+    assert again.save_if_changed(copy_path) is True
+    written = json.loads(copy_path.read_text())
+    assert written["provenance"]["date"] == "2999-01-01T00:00:00+00:00" and written["coefficients"][name]["value"] != \
+        json.loads(before)["coefficients"][name]["value"]
+    fresh = tmp_path / "new.vessel.json"                  # no file yet, or not a vessel file: written
+    assert again.save_if_changed(fresh) is True and load_vessel(fresh).coefficients == again.coefficients
+    fresh.write_text("not json")
+    assert again.save_if_changed(fresh) is True and json.loads(fresh.read_text())["schema"] == SCHEMA
+
+
 def test_casadi_export_agrees(vessel_and_file):
     vessel, _ = vessel_and_file
     f = vessel.to_casadi()

@@ -1,13 +1,12 @@
 """Cross-check against the published model: the Son & Nomoto container ship itself (MSS container.m,
 as implemented by datasets/generate.py) steers a 10/10 zigzag; the Lagrangian model identified from
-the PMM campaign generated from it must steer the same zigzag.
+the PMM campaign generated from it — the bundled vessel file models/container_son_nomoto_lagrangian.vessel.json,
+whose rudder thrust terms the fit links by momentum theory — must steer the same zigzag.
 
-Two checks: the plain fit with the approach thrust held (as before the propeller model existed), and
-the fit with the rudder's thrust terms linked by momentum theory with the propeller holding its rate
-as the published model's does (like for like) — held to tighter limits."""
+Two checks: with the approach thrust held (as before the propeller model existed), and with the
+propeller holding its rate as the published model's does (like for like) — held to tighter limits."""
 from __future__ import annotations
 
-import dataclasses
 import importlib.util
 import sys
 from pathlib import Path
@@ -15,8 +14,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from shipid.identify import fit_model
-from shipid.models import model_for_campaign
+from manoeuvre_helpers import bundled_vessel, published_accelerations
 from shipid.simulate import zigzag, zigzag_of
 
 GENERATOR = Path(__file__).resolve().parents[1] / "datasets" / "generate.py"
@@ -31,7 +29,7 @@ def published():
     return module.ContainerShip()
 
 
-def test_identified_lagrangian_steers_like_the_published_model(container_campaign, published):
+def test_identified_lagrangian_steers_like_the_published_model(published):
     ship = published
     U = ship.U0
     n_sp = float(ship.self_propulsion_rps(U))
@@ -42,9 +40,8 @@ def test_identified_lagrangian_steers_like_the_published_model(container_campaig
                                       np.array([phi]), np.array([delta]), np.array([n_sp]))[0]
 
     reference = zigzag_of(truth, U, steer=1.0, duration=600.0, dt=0.2)
-    fitted = fit_model(container_campaign, model_for_campaign("lagrangian", container_campaign)).to_vessel()
     # the published equations have no rigid-body coupling through zG: compare like with like
-    fitted.particulars = dataclasses.replace(fitted.particulars, zG=0.0)
+    fitted = bundled_vessel(zG_zero=True)
     identified = zigzag(fitted, U=U, duration=600.0, dt=0.2, propulsion="thrust")
     ref_over, id_over = reference.overshoots_deg(), identified.overshoots_deg()
     assert len(ref_over) >= 3 and len(id_over) >= 3
@@ -61,12 +58,10 @@ def test_identified_lagrangian_steers_like_the_published_model(container_campaig
     assert abs(t_id[0] - t_ref[0]) <= 0.05 * t_ref[0] and abs(t_id[1] - t_ref[1]) <= 0.10 * t_ref[1], (t_ref, t_id)
 
 
-def test_linked_fit_with_the_propeller_held_steers_like_the_published_model(container_campaign):
-    from manoeuvre_helpers import container_vessel, published_accelerations
-
+def test_bundled_model_with_the_propeller_held_steers_like_the_published_model():
     U = 7.0
     reference = zigzag_of(published_accelerations(U), U, steer=1.0, duration=600.0, dt=0.2)
-    identified = zigzag(container_vessel(linked=True, zG_zero=True), U=U, duration=600.0, dt=0.2)
+    identified = zigzag(bundled_vessel(zG_zero=True), U=U, duration=600.0, dt=0.2)
     assert identified.settings["propulsion_mode"] == "propeller"
     ref_over, id_over = reference.overshoots_deg(), identified.overshoots_deg()
     assert len(ref_over) >= 3 and len(id_over) >= 3

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from manoeuvre_helpers import container_vessel
+from manoeuvre_helpers import bundled_vessel
 from shipid.errors import InputError
 from shipid.simulate import ManoeuvreSimulator, vessel_accelerations, zigzag, zigzag_of
 from shipid.simulate.manoeuvre_metrics import zigzag_metrics
@@ -13,7 +13,7 @@ from shipid.simulate.manoeuvre_metrics import zigzag_metrics
 
 @pytest.fixture(scope="module")
 def vessel():
-    return container_vessel(linked=True)
+    return bundled_vessel()
 
 
 @pytest.fixture(scope="module")

@@ -53,6 +53,10 @@ def add_model_options(parser):
                              "cvxpy); nonlinear (lagrangian: fits the low-speed drag and its decay constant; needs slow runs)")
     parser.add_argument("--fix", action="append", metavar="NAME=VALUE", help="hold a coefficient at a value (SI, or prime for abkowitz)")
     parser.add_argument("--link", action="append", metavar="NAME=[F*]TARGET", help="link a coefficient to another")
+    parser.add_argument("--no-auto-links", action="store_true",
+                        help="lagrangian with thrust: fit the rudder's thrust terms (XTdd, YTd, KTd, NTd) freely even when "
+                             "the campaign's rudder runs are all at one propeller loading (by default they are then linked "
+                             "to the u² terms by momentum theory, and the fit warns)")
     parser.add_argument("--no-heel", action="store_true", help="lagrangian: leave out the heeled-hull terms (paper terms only)")
     parser.add_argument("--low-speed", choices=["match", "set", "fit"], default="match",
                         help="lagrangian low-speed drag: match it to the fitted drag at 0.1·U0 (default), set it from "
@@ -66,6 +70,11 @@ def model_options(kind: str, args) -> dict:
         low_speed = "fit" if getattr(args, "estimator", None) == "nonlinear" else args.low_speed
         return {"heel": not args.no_heel, "low_speed": low_speed}
     return {"asymmetry": args.asymmetry}
+
+
+def fit_options(args) -> dict:
+    """Keyword options of :func:`shipid.identify.fit_model` from the command line."""
+    return {"auto_links": not getattr(args, "no_auto_links", False)}
 
 
 def estimator_factory(args, kind: str):

@@ -3,7 +3,8 @@ from __future__ import annotations
 
 import json
 
-from shipid.cli.common import RAW, add_model_options, estimator_factory, model_options, parse_assignments, parse_links, progress
+from shipid.cli.common import (RAW, add_model_options, estimator_factory, fit_options, model_options, parse_assignments,
+                               parse_links, progress)
 
 HELP = """Compare models on held-out runs and write report.html and metrics.json.
 
@@ -44,7 +45,7 @@ def run(args) -> int:
     with progress(steps, "fitting") as bar:
         comparison = compare_models(campaign, models, None, holdout=holdout, folds=args.folds, seed=args.seed,
                                     progress=bar, factories=factories, fixed=parse_assignments(args.fix, "--fix"),
-                                    links=parse_links(args.link))
+                                    links=parse_links(args.link), **fit_options(args))
     harmonic = harmonic_derivatives(campaign)
     path = write_comparison_report(comparison, args.output, harmonic, summarise_harmonic(harmonic))
     if args.json:

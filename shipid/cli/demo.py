@@ -6,8 +6,9 @@ from pathlib import Path
 from shipid.cli.common import RAW
 
 HELP = """Run the whole loop on the bundled sample campaigns: fit both models to each campaign, export
-the vessel files to models/, compare the models on held-out runs (report.html), and run the
-bundled pipelines when they are installed.
+the vessel files to models/ (a file that would change only in its provenance date is left as it is,
+so a rerun leaves models/ untouched), compare the models on held-out runs (report.html), and run
+the bundled pipelines when they are installed.
 
 example:
   shipid demo --datasets datasets --models-dir models -o out/demo
@@ -45,9 +46,14 @@ def run(args) -> int:
         for kind, model in models.items():
             result = fit_model(campaign, model)
             target = models_dir / f"{name}_{kind}.vessel.json"
-            result.to_vessel().save(target)
+            # an unchanged fit keeps the file as it is (its date too): a rerun leaves models/ clean
+            wrote = result.to_vessel().save_if_changed(target)
             r2 = ", ".join(f"{d} {m['r2']:.4f}" for d, m in result.metrics.items())
-            print(f"  fitted {kind:10s}: R² {r2}  -> {target}")
+            print(f"  fitted {kind:10s}: R² {r2}  -> {target}{'' if wrote else ' (unchanged)'}")
+            auto = result.settings.get("auto_links")
+            if auto:
+                print(f"    {', '.join(auto['links'])} linked to the u² terms by momentum theory (the campaign's rudder "
+                      "runs are at one propeller loading): see the fit's warnings")
         comparison = compare_models(campaign, models, folds=5)
         harmonic = harmonic_derivatives(campaign)
         path = write_comparison_report(comparison, out / name, harmonic, summarise_harmonic(harmonic))

@@ -5,7 +5,8 @@ import json
 import sys
 from pathlib import Path
 
-from shipid.cli.common import RAW, add_model_options, estimator_factory, model_options, parse_assignments, parse_links
+from shipid.cli.common import (RAW, add_model_options, estimator_factory, fit_options, model_options, parse_assignments,
+                               parse_links)
 
 HELP = """Fit a manoeuvring model to a PMM campaign and write the vessel file.
 
@@ -13,6 +14,12 @@ examples:
   shipid fit datasets/container_son_nomoto --model lagrangian -o models/container.vessel.json
   shipid fit datasets/mariner --model abkowitz --estimator ridge -o mariner.vessel.json
   shipid fit campaign.h5 --model lagrangian --fix Yvdot=-1.2e7 --estimator constrained -o m.vessel.json
+  shipid fit datasets/container_son_nomoto --model lagrangian --no-auto-links -o free_rudder.vessel.json
+
+When the campaign's rudder runs are all at one propeller loading (it cannot separate the rudder's thrust
+terms from its u² terms) and the propeller diameter is known, the thrust terms are linked to the u² terms
+by momentum theory and the fit says so in a warning; --no-auto-links fits them freely, --link/--fix sets
+another split.
 """
 
 
@@ -36,7 +43,8 @@ def fit_from_args(args, campaign=None):
         print("note: columns not used by the models: " + ", ".join(campaign.ignored_columns), file=sys.stderr)
     model = model_for_campaign(args.model, campaign, **model_options(args.model, args))
     estimator = estimator_factory(args, args.model)()
-    return fit_model(campaign, model, estimator, fixed=parse_assignments(args.fix, "--fix"), links=parse_links(args.link))
+    return fit_model(campaign, model, estimator, fixed=parse_assignments(args.fix, "--fix"), links=parse_links(args.link),
+                     **fit_options(args))
 
 
 def run(args) -> int:

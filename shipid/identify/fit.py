@@ -6,6 +6,7 @@ import datetime as _dt
 import numpy as np
 from scipy import stats
 
+from shipid.identify.autolinks import slipstream_autolinks
 from shipid.identify.diagnostics import diagnose, undetermined
 from shipid.identify.estimators import OLS, ConstrainedLS
 from shipid.identify.metrics import dof_metrics
@@ -23,7 +24,8 @@ def build_design(model, campaign):
     return model.design(k, campaign.particulars, forces, runs=campaign.samples["run"].to_numpy())
 
 
-def fit_model(campaign, model, estimator=None, *, fixed=None, links=None, reweight: bool = True, design=None) -> FitResult:
+def fit_model(campaign, model, estimator=None, *, fixed=None, links=None, reweight: bool = True, design=None,
+              auto_links: bool = True) -> FitResult:
     """Fit ``model`` to ``campaign`` with ``estimator`` (default :class:`OLS`).
 
     The DOFs are fitted together (the added-mass coefficients are shared).  Each DOF is weighted by
@@ -33,11 +35,15 @@ def fit_model(campaign, model, estimator=None, *, fixed=None, links=None, reweig
 
     fixed : name -> value, held at that value (added masses from elsewhere, the low-speed drag ...);
     links : name -> (target, factor): θ_name = factor · θ_target.
+    auto_links : link the rudder's thrust terms to its u² terms by momentum theory when the campaign does
+        not separate them (its rudder samples all at one propeller loading; see :mod:`shipid.identify.autolinks`),
+        with a warning; pairs the user fixed or linked are left alone.  False fits them freely.
     """
     from shipid.identify.nonlinear import NonlinearLS
 
     if isinstance(estimator, NonlinearLS):
-        return _with_propeller(estimator.fit_campaign(campaign, model, fixed=fixed, links=links), campaign)
+        return _with_propeller(estimator.fit_campaign(campaign, model, fixed=fixed, links=links, auto_links=auto_links),
+                               campaign)
     estimator = OLS() if estimator is None else estimator
     part = campaign.particulars
     design = build_design(model, campaign) if design is None else design
@@ -49,6 +55,9 @@ def fit_model(campaign, model, estimator=None, *, fixed=None, links=None, reweig
         raise FitError("nothing in this campaign excites any term of the model (no motion?)")
     all_fixed.update({n: 0.0 for n in unexcited})
     all_fixed.update(fixed or {})
+    user_named = set(fixed or {}) | set(links or {}) | {target for target, _ in (links or {}).values()}
+    slipstream = slipstream_autolinks(model, part, design, held=all_fixed, user=user_named, enabled=auto_links)
+    links = {**slipstream.links, **(links or {})} or None
     pmap = ParameterMap.build(model.names, all_fixed, links)
     weights = {dof: 1.0 / max(float(np.mean(design.target[dof] ** 2)), 1e-300) for dof in model.dofs}
     problem = LinearProblem(design, pmap, weights)
@@ -100,12 +109,17 @@ def fit_model(campaign, model, estimator=None, *, fixed=None, links=None, reweig
     if unexcited:
         result.diagnostics["warnings"].insert(0, "nothing in this campaign excites " + ", ".join(unexcited)
                                               + ": they are set to 0 (add tests that vary their variables, or fix them from elsewhere).")
+    if slipstream.links:
+        result.diagnostics["warnings"].insert(0, slipstream.warning())
+        result.settings["auto_links"] = slipstream.settings()
+    notes = result.diagnostics.setdefault("notes", [])
+    notes += slipstream.notes()
     set_by_model = [n for n in set_by_default if n not in (fixed or {})]
     if set_by_model:
-        result.diagnostics["notes"] = ["set, not fitted: " + ", ".join(
+        notes.append("set, not fitted: " + ", ".join(
             f"{n} = {result.coefficients[n].value:.4g} {result.coefficients[n].unit}" for n in set_by_model)
             + (" (Xudot: Söding's estimate, the campaign has no surge acceleration)" if "Xudot" in set_by_model else "")
-            + (_low_speed_note(model) if "Xlin" in set_by_model else "")]
+            + (_low_speed_note(model) if "Xlin" in set_by_model else ""))
     return _with_propeller(result, campaign)
 
 

@@ -36,7 +36,7 @@ class NonlinearLS:
         inner = self.inner.settings() if self.inner is not None else {"estimator": "ols"}
         return {"estimator": self.name, "parameter": self.parameter, "bounds": list(self.bounds), "inner": inner}
 
-    def fit_campaign(self, campaign, model, fixed=None, links=None):
+    def fit_campaign(self, campaign, model, fixed=None, links=None, auto_links: bool = True):
         from shipid.identify.estimators import OLS
         from shipid.identify.fit import fit_model
         from shipid.models import make_model
@@ -56,7 +56,7 @@ class NonlinearLS:
 
         def rss(log_value):
             value = float(np.exp(log_value))
-            result = fit_model(campaign, variant(value), inner, fixed=fixed, links=links)
+            result = fit_model(campaign, variant(value), inner, fixed=fixed, links=links, auto_links=auto_links)
             # −2 log-likelihood (per-DOF Gaussian errors, variances profiled out), up to a constant
             n = result.statistics["n_samples"]
             score = float(sum(n * np.log(max(result.statistics["sigma"][d] ** 2, 1e-300)) for d in model.dofs))
@@ -71,7 +71,7 @@ class NonlinearLS:
         bracket = (grid[max(i - 1, 0)], grid[min(i + 1, len(grid) - 1)])
         best = minimize_scalar(rss, bounds=bracket, method="bounded", options={"xatol": self.xatol})
         value = float(np.exp(best.x if best.fun <= scores[i] else grid[i]))
-        final = fit_model(campaign, variant(value), inner, fixed=fixed, links=links)
+        final = fit_model(campaign, variant(value), inner, fixed=fixed, links=links, auto_links=auto_links)
         h = max(1e-3 * value, 1e-6)
         r0, rp, rm = rss(np.log(value)), rss(np.log(value + h)), rss(np.log(max(value - h, 1e-9)))
         curvature = (rp - 2 * r0 + rm) / h**2

@@ -125,12 +125,13 @@ class ModelComparison:
 
 
 def compare_models(campaign, models: dict, estimator_factory=None, holdout: Holdout | None = None, folds: int = 5,
-                   seed: int = 0, progress=None, factories: dict | None = None, fixed=None, links=None) -> ModelComparison:
+                   seed: int = 0, progress=None, factories: dict | None = None, fixed=None, links=None,
+                   auto_links: bool = True) -> ModelComparison:
     """Fit each model on the training runs of each split, predict the held-out runs.
 
     models : name -> ManoeuvringModel; estimator_factory : () -> a fresh estimator (default OLS), or
-    ``factories`` : name -> such a factory, per model; ``fixed`` / ``links`` as for :func:`fit_model`
-    (coefficient names a model does not have are skipped for that model).
+    ``factories`` : name -> such a factory, per model; ``fixed`` / ``links`` / ``auto_links`` as for
+    :func:`fit_model` (coefficient names a model does not have are skipped for that model).
     With ``holdout`` there is one split; otherwise ``folds``-fold over runs.  ``full_fits`` are the fits
     on all runs (for the hold-out: on the training runs), used for coefficient tables.
     """
@@ -166,7 +167,7 @@ def compare_models(campaign, models: dict, estimator_factory=None, holdout: Hold
         for held in splits:
             train = campaign.select(runs=held, exclude=True)
             test = campaign.select(runs=held)
-            result = fit_model(train, model, make(), fixed=own_fixed, links=own_links)
+            result = fit_model(train, model, make(), fixed=own_fixed, links=own_links, auto_links=auto_links)
             fits.append(result)
             mask = np.isin(run_col, held)
             prediction = result.predict(test)
@@ -178,7 +179,8 @@ def compare_models(campaign, models: dict, estimator_factory=None, holdout: Hold
             if progress is not None:
                 progress.update(1)
         comparison.fits[name] = fits
-        comparison.full_fits[name] = fits[0] if holdout is not None else fit_model(campaign, model, make(), fixed=own_fixed, links=own_links)
+        comparison.full_fits[name] = fits[0] if holdout is not None else fit_model(
+            campaign, model, make(), fixed=own_fixed, links=own_links, auto_links=auto_links)
         if progress is not None and holdout is None:
             progress.update(1)
         held_mask = ~np.isnan(predicted[campaign.dofs[0]])

@@ -430,7 +430,8 @@ def envelope_warnings(vessel, result) -> list:
                 out.append(f"the campaign does not separate the rudder's u² and thrust terms ({a}/{b} correlation {corr:+.3f}): "
                            "when the ship slows with the propeller held, the split decides the rudder force, so turning "
                            "and zigzag results can be far off. Refit with the momentum-theory slipstream links "
-                           "(shipid.identify.propeller.rudder_slipstream_links, or shipid fit --link YTd=K*Yuud --link "
-                           f"KTd=K*Kuud --link NTd=K*Nuud --link XTdd=K*Xuudd with K = {k})")
+                           "(shipid fit without --no-auto-links makes them when the diameter is known, or "
+                           "shipid fit --link YTd=K*Yuud --link KTd=K*Kuud --link NTd=K*Nuud --link XTdd=K*Xuudd "
+                           f"with K = {k})")
                 break
     return out
