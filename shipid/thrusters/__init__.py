@@ -10,3 +10,28 @@
 from shipid.thrusters.layout import Thruster, ThrusterLayout, load_thrusters, parse_thrusters
 
 __all__ = ["Thruster", "ThrusterLayout", "load_thrusters", "parse_thrusters"]
+
+# The time-domain thruster system (casadi SX builders for the DP simulator), loaded on first use so that
+# importing the layouts does not import casadi:
+# - shipid.thrusters.timedomain — ThrusterSystem: allocation, actuator dynamics, delivered forces, power.
+# - shipid.thrusters.allocation_td — TimeDomainAllocation (Serraris 2009 eq. 13, forbidden zones, scaling).
+# - shipid.thrusters.four_quadrant — FourQuadrant, SMOGELI (C_T, C_Q Fourier sets).
+# - shipid.thrusters.interaction — Lehn thruster–thruster factors, HullTable.
+# - shipid.thrusters.power — fuel_rate and the power fallbacks.
+_TIME_DOMAIN = {
+    "ThrusterSystem": "shipid.thrusters.timedomain",
+    "TimeDomainAllocation": "shipid.thrusters.allocation_td",
+    "FourQuadrant": "shipid.thrusters.four_quadrant",
+    "SMOGELI": "shipid.thrusters.four_quadrant",
+    "HullTable": "shipid.thrusters.interaction",
+    "fuel_rate": "shipid.thrusters.power",
+}
+__all__ += list(_TIME_DOMAIN)
+
+
+def __getattr__(name):
+    if name in _TIME_DOMAIN:
+        import importlib
+
+        return getattr(importlib.import_module(_TIME_DOMAIN[name]), name)
+    raise AttributeError(f"module 'shipid.thrusters' has no attribute {name!r}")
