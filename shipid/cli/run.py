@@ -29,6 +29,12 @@ def study_runners() -> dict:
         runners["capability"] = run_capability
     except ImportError:
         pass
+    try:
+        from shipid.dp.pipeline import run_pipeline as run_dp
+
+        runners["dp"] = run_dp
+    except ImportError:
+        pass
     return runners
 
 
@@ -59,6 +65,7 @@ def run(args) -> int:
         raise PipelineError("no study section the installed pipelines know", file=path,
                             expected="one of: " + ", ".join(f"[{k}]" for k in runners) if runners else "a study section")
     for key in studies:
-        summary = runners[key](config, path.parent, out, source=path)
-        print(f"{key}: wrote {out}" + (f" ({summary.get('notation')})" if isinstance(summary, dict) and summary.get("notation") else ""))
+        target = out if len(studies) == 1 else out / key       # one study section: straight into OUT
+        summary = runners[key](config, path.parent, target, source=path)
+        print(f"{key}: wrote {target}" + (f" ({summary.get('notation')})" if isinstance(summary, dict) and summary.get("notation") else ""))
     return 0
