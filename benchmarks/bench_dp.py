@@ -3,7 +3,8 @@ with Fossen's PythonVehicleSimulator (PVS) on its supply-vessel DP scenario.
 
     PYTHONPATH=. python benchmarks/bench_dp.py [--pvs PATH_TO_PVS_REPO] [--hours 3]
 
-1. A 3-hour station-keeping run of the bundled container (passive observer, allocation with forbidden
+1. A 3-hour station-keeping run of the bundled container (in casadi's virtual machine; compiled the
+   first time, with the compile in the wall time; compiled from the cache) (passive observer, allocation with forbidden
    zones, thruster effects, JONSWAP waves with slow drift and wave-frequency motion, gusts) at a 0.1 s
    step, streamed to HDF5: wall time, real-time factor, µs per step, peak memory.
 2. The same with the EKF.
@@ -37,7 +38,7 @@ def _rss_mb() -> float:
     return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
 
 
-def station_keeping(hours: float, observer: str = "passive"):
+def station_keeping(hours: float, observer: str = "passive", label: str = ""):
     from shipid.dp import DPOptions, DPScenario, DPSimulator
 
     sim = DPSimulator.from_files(ROOT / "models" / "container_son_nomoto_lagrangian.vessel.json",
@@ -49,7 +50,8 @@ def station_keeping(hours: float, observer: str = "passive"):
         run = sim.run(sc, h5_path=Path(tmp) / "run.h5")
         size = (Path(tmp) / "run.h5").stat().st_size / 1e6
     t = run.timing
-    print(f"{observer:8s} {hours:g} h: {t['steps']} steps in {t['run_s']:.2f} s (+{t['build_s']:.2f} s build): "
+    how = "compiled" if sim.loop(sc).system.is_compiled else "casadi VM"
+    print(f"{observer:8s} {label:18s} {hours:g} h ({how}): {t['steps']} steps in {t['run_s']:.2f} s (+{t['build_s']:.2f} s build): "
           f"{t['us_per_step']:.1f} us/step, {t['real_time_factor']:.0f}x real time; {t['n_instructions']} instructions; "
           f"peak RSS +{_rss_mb() - rss0:.0f} MB (HDF5 {size:.0f} MB on disk); sigma_R {run.stats['sigma_R']:.2f} m")
     return sim, run
@@ -88,6 +90,24 @@ def allocation(sim):
           f"loop, {1e6 * per_call:.1f} us per call from Python")
 
 
+def _pvs_tree(pvs: Path) -> Path | None:
+    """A work tree of PVS: the path itself, or an export of it when it is a bare git directory (what
+    the search tool's fetch brings)."""
+    if (pvs / "src" / "python_vehicle_simulator").is_dir():
+        return pvs
+    if not pvs.exists():
+        return None
+    import subprocess
+
+    tmp = Path(tempfile.mkdtemp(prefix="pvs-"))
+    try:
+        archive = subprocess.run(["git", f"--git-dir={pvs}", "archive", "HEAD"], capture_output=True, check=True).stdout
+        subprocess.run(["tar", "-x", "-C", str(tmp)], input=archive, check=True)
+    except (OSError, subprocess.CalledProcessError):
+        return None
+    return tmp if (tmp / "src" / "python_vehicle_simulator").is_dir() else None
+
+
 def _pvs_supply(pvs: Path):
     sys.path.insert(0, str(pvs / "src"))
     from python_vehicle_simulator.lib.gnc import attitudeEuler
@@ -99,10 +119,12 @@ def _pvs_supply(pvs: Path):
 def pvs_row(pvs: Path, hours: float, pvs_steps: int = 20000):
     dt = 0.02
     n = int(round(hours * 3600 / dt))
-    if not (pvs / "src" / "python_vehicle_simulator").is_dir():
+    tree = _pvs_tree(pvs)
+    if tree is None:
         print(f"PVS comparison skipped: no PythonVehicleSimulator repository at {pvs} "
               "(fetch github:cybergalactic/PythonVehicleSimulator and pass --pvs PATH)")
         return
+    pvs = tree
     supply, attitudeEuler = _pvs_supply(pvs)
     vehicle = supply("DPcontrol", 4.0, 4.0, 50.0, 0.5, 20.0)
     eta = np.zeros(6)
@@ -137,15 +159,36 @@ def pvs_row(pvs: Path, hours: float, pvs_steps: int = 20000):
     params = np.array([0.5 * math.cos(math.radians(20)), 0.5 * math.sin(math.radians(20)), 0, 0, 4.0, 4.0,
                        math.radians(50.0)])
     x0 = loop.initial_state(np.array([0.0, 0.0, 0.0]))
-    stats = StationKeepingStats(loop.system.output_names, dt, thr.names)
+    for label in ("first run", "second run"):
+        stats = StationKeepingStats(loop.system.output_names, dt, thr.names)
+        t0 = time.perf_counter()
+        x = loop.system.run(x0, n, signals, params, 6000, (stats,))
+        wall = time.perf_counter() - t0
+        us = 1e6 * wall / n
+        how = "compiled" if loop.system.is_compiled else "casadi VM"
+        print(f"PVS supply DP (linear 3-DOF, current only, dt {dt} s), {label} ({how}): PVS {pvs_us:.1f} us/step "
+              f"({dt * 1e6 / pvs_us:.0f}x real time, timed on {pvs_steps} steps); shipid {us:.2f} us/step over {n} steps "
+              f"({hours * 3600 / wall:.0f}x real time, {loop.system.n_instructions} instructions) -> {pvs_us / us:.1f}x faster; "
+              f"final position ({x[3]:.2f} m, {x[4]:.2f} m, {math.degrees(x[5]):.2f} deg), set-point (4, 4, 50)")
+
+
+def allocation_compiled(sim):
+    import casadi as ca
+
+    from shipid.simulate.engine import compiled_function
+
+    tau = ca.SX.sym("tau", 3)
+    a, T, _ = sim.thrusters.allocate(tau)
+    f = ca.Function("alloc_bench", [ca.SX.sym("d", 0), tau], [ca.SX.zeros(0), ca.vertcat(a, T)])
+    fc = compiled_function(f)
+    if fc is None:
+        print("allocation compiled: no C compiler")
+        return
+    demands = np.random.default_rng(0).uniform(-1.2, 1.2, (3, 100000)) * sim.gains.F_max[:, None]
+    acc = fc.mapaccum(100000)
     t0 = time.perf_counter()
-    x = loop.system.run(x0, n, signals, params, 20000, (stats,))
-    wall = time.perf_counter() - t0
-    us = 1e6 * wall / n
-    print(f"PVS supply DP (linear 3-DOF, current only, dt {dt} s): PVS {pvs_us:.1f} us/step "
-          f"({dt * 1e6 / pvs_us:.0f}x real time, timed on {pvs_steps} steps); shipid {us:.2f} us/step over {n} steps "
-          f"({hours * 3600 / wall:.0f}x real time, {loop.system.n_instructions} instructions) -> {pvs_us / us:.1f}x faster; "
-          f"shipid final position ({x[3]:.2f} m, {x[4]:.2f} m, {math.degrees(x[5]):.2f} deg) vs set-point (4, 4, 50)")
+    acc(np.zeros(0), demands)
+    print(f"allocation compiled: {1e6 * (time.perf_counter() - t0) / 1e5:.2f} us per allocation")
 
 
 def main(argv=None):
@@ -153,10 +196,15 @@ def main(argv=None):
     parser.add_argument("--pvs", default=os.environ.get("PVS_REPO", str(PVS_DEFAULT)))
     parser.add_argument("--hours", type=float, default=3.0)
     args = parser.parse_args(argv)
-    sim, _ = station_keeping(args.hours, "passive")
-    station_keeping(args.hours, "ekf")
+    os.environ["SHIPID_COMPILE"] = "never"
+    station_keeping(args.hours, "passive", "virtual machine")
+    del os.environ["SHIPID_COMPILE"]
+    sim, _ = station_keeping(args.hours, "passive", "first (compiles)")
+    station_keeping(args.hours, "passive", "library cached")
+    station_keeping(args.hours, "ekf", "first (compiles)")
     sweep(sim, 1.0)
     allocation(sim)
+    allocation_compiled(sim)
     pvs_row(Path(args.pvs), args.hours)
 
 

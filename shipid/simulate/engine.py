@@ -8,18 +8,71 @@ and the constant parameters p, giving x_{k+1} = F(x_k, w_k, p) and the logged ou
 chunks of steps: the Python interpreter is touched once per chunk, not once per step, which is what
 makes hour-long runs at a 0.1 s step take seconds.  Outputs go to sinks chunk by chunk (memory stays
 bounded for long runs: see :class:`HDF5Sink`).
+
+Long runs are faster still with the step compiled to machine code: casadi generates C for it, the
+system C compiler builds a shared library once (cached by the hash of the code in
+``$SHIPID_CACHE_DIR``, default ``~/.cache/shipid/steps``), and the same mapaccum then runs it, giving
+bit-for-bit the outputs of casadi's virtual machine ~5× faster.  ``compile="auto"`` (default) does it
+once a system has run (or is asked to run) ``COMPILE_AFTER_STEPS`` steps, or at once when the library
+is cached; with no C compiler (or ``SHIPID_COMPILE=never``) everything runs in the virtual machine.
 """
 from __future__ import annotations
 
+import hashlib
 import json
 import os
+import shutil
+import subprocess
+import tempfile
 from pathlib import Path
 
 import numpy as np
 
 from shipid.simulate.result import SimulationResult, _plain
 
-__all__ = ["SteppedSystem", "MemorySink", "HDF5Sink"]
+__all__ = ["SteppedSystem", "MemorySink", "HDF5Sink", "compiled_function", "COMPILE_AFTER_STEPS"]
+
+COMPILE_AFTER_STEPS = 50_000     # below this a compile (~2 s with -O1) does not pay for itself
+_CFLAGS = ("-O1", "-shared", "-fPIC")
+
+
+def _cache_dir() -> Path:
+    root = os.environ.get("SHIPID_CACHE_DIR")
+    if root:
+        return Path(root) / "steps"
+    base = os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache")
+    return Path(base) / "shipid" / "steps"
+
+
+def compiled_function(fn, build: bool = True):
+    """``fn`` (a casadi Function) as a compiled external Function, or None (no compiler, build=False
+    and nothing cached, or any failure: the caller keeps the virtual machine)."""
+    import casadi as ca
+
+    if os.environ.get("SHIPID_COMPILE", "").lower() == "never":
+        return None
+    compiler = os.environ.get("CC") or shutil.which("gcc") or shutil.which("cc")
+    try:
+        with tempfile.TemporaryDirectory(prefix="shipid-step-") as tmp:
+            stem = f"step_{fn.name()}"
+            gen = ca.CodeGenerator(stem)
+            gen.add(fn)
+            gen.generate(tmp + os.sep)
+            source = Path(tmp) / f"{stem}.c"
+            code = source.read_bytes()
+            key = hashlib.sha256(code + repr((_CFLAGS, ca.__version__)).encode()).hexdigest()[:24]
+            target = _cache_dir() / f"{stem}_{key}.so"
+            if not target.exists():
+                if not build or compiler is None:
+                    return None
+                target.parent.mkdir(parents=True, exist_ok=True)
+                partial = target.with_name(f".{target.name}.{os.getpid()}.tmp")
+                subprocess.run([compiler, *_CFLAGS, "-o", str(partial), str(source), "-lm"], check=True,
+                               capture_output=True, timeout=600)
+                os.replace(partial, target)
+            return ca.external(fn.name(), str(target))
+    except (OSError, subprocess.SubprocessError, RuntimeError):
+        return None
 
 
 class SteppedSystem:
@@ -35,9 +88,15 @@ class SteppedSystem:
     """
 
     def __init__(self, x, w, p, x_next, y, dt: float, state_names, input_names, param_names, output_names,
-                 output_units=None, name: str = "step"):
+                 output_units=None, name: str = "step", compile: str = "auto"):
         import casadi as ca
 
+        if compile not in ("auto", "always", "never"):
+            raise ValueError("compile must be 'auto', 'always' or 'never'")
+        self.compile = compile
+        self._compiled = None                 # None: not tried yet; False: tried, not available
+        self._steps_run = 0
+        self._cache_checked = False
         self.dt = float(dt)
         self.state_names = tuple(state_names)
         self.input_names = tuple(input_names)
@@ -55,10 +114,27 @@ class SteppedSystem:
     def n_instructions(self) -> int:
         return int(self.step.n_instructions())
 
-    def _accumulated(self, n: int):
+    @property
+    def is_compiled(self) -> bool:
+        return bool(self._compiled)
+
+    def _kernel(self, n_steps: int):
+        """The step to accumulate: compiled when it pays (see the module notes), else the VM's."""
+        if self._compiled is None and self.compile != "never":
+            cached_only = self.compile == "auto" and self._steps_run + n_steps < COMPILE_AFTER_STEPS
+            if not (cached_only and self._cache_checked):
+                fn = compiled_function(self.step, build=not cached_only)
+                self._cache_checked = True
+                if fn is not None or not cached_only:
+                    self._compiled = fn if fn is not None else False
+                    self._chunked = {}
+        return self._compiled or self.step
+
+    def _accumulated(self, n: int, kernel) -> "_Chunk":
         fn = self._chunked.get(n)
         if fn is None:
-            fn = self._chunked[n] = self.step.mapaccum(f"{self.step.name()}_x{n}", n)
+            fn = self._chunked[n] = _Chunk(kernel.mapaccum(f"{self.step.name()}_x{n}", n), n, len(self.state_names),
+                                           len(self.input_names), len(self.param_names), len(self.output_names))
         return fn
 
     def run(self, x0, n_steps: int, inputs=None, params=None, chunk: int = 6000, sinks=(), t0: float = 0.0,
@@ -78,22 +154,22 @@ class SteppedSystem:
         constant = None
         if inputs is None or not callable(inputs):
             constant = np.zeros((n_in, 1)) if inputs is None else np.asarray(inputs, float).reshape(n_in, 1)
+        kernel = self._kernel(n_steps)
         k = 0
         while k < n_steps:
             n = min(chunk, n_steps - k)
             w = constant if constant is not None else np.asarray(inputs(k, k + n), float).reshape(n_in, n)
-            xs, ys = self._accumulated(n)(x, w, p)
-            xs, ys = np.asarray(xs), np.asarray(ys)
+            ys, x = self._accumulated(n, kernel)(x, w, p)
             t = t0 + self.dt * np.arange(k, k + n)
             for sink in sinks:
                 sink.write(t, ys)
-            x = xs[:, -1].copy()
             k += n
             if progress is not None:
                 progress.update(n)
             if stop is not None and stop(t, ys, x):
                 break
         self.last_step_count = k
+        self._steps_run += k
         return x
 
     def simulate(self, x0, n_steps: int, inputs=None, params=None, chunk: int = 6000, settings=None, t0: float = 0.0,
@@ -102,6 +178,33 @@ class SteppedSystem:
         sink = MemorySink(self.output_names, self.output_units)
         self.final_state = self.run(x0, n_steps, inputs, params, chunk, (sink,), t0, stop=stop)
         return sink.result(settings)
+
+
+class _Chunk:
+    """One accumulated Function of ``n`` steps evaluated in place on numpy buffers (casadi's
+    FunctionBuffer): no conversion through casadi matrices, which costs more than the steps themselves
+    for long outputs.  casadi is column-major: a (rows, n) matrix is the C-order (n, rows) array."""
+
+    def __init__(self, fn, n, nx, nw, npar, ny):
+        self.fn = fn
+        self.buf, self.evaluate = fn.buffer()
+        self.x = np.zeros(nx)
+        self.w = np.zeros((n, nw))
+        self.p = np.zeros((n, npar))
+        self.xs = np.zeros((n, nx))
+        self.ys = np.zeros((n, ny))
+        for i, a in enumerate((self.x, self.w, self.p)):
+            self.buf.set_arg(i, memoryview(a.reshape(-1)))
+        for i, a in enumerate((self.xs, self.ys)):
+            self.buf.set_res(i, memoryview(a.reshape(-1)))
+
+    def __call__(self, x, w, p):
+        """(outputs (n_outputs, n) — a fresh array, state after the last step)."""
+        self.x[:] = x
+        self.w[:] = np.broadcast_to(w.T, self.w.shape)
+        self.p[:] = p
+        self.evaluate()
+        return self.ys.T.copy(), self.xs[-1].copy()
 
 
 class MemorySink:

@@ -47,3 +47,29 @@ def test_stop_ends_a_run_after_the_chunk():
     system = _oscillator()
     result = system.simulate([1.0, 0.0], 1000, None, [0.5], chunk=100, stop=lambda t, y, x: t[-1] > 30)
     assert len(result.t) == 400
+
+
+def test_compiled_step_gives_the_virtual_machine_results_bit_for_bit(tmp_path, monkeypatch):
+    import shutil
+
+    import pytest
+
+    from shipid.simulate.engine import compiled_function
+
+    if not (shutil.which("gcc") or shutil.which("cc")):
+        pytest.skip("no C compiler: the virtual machine runs everything")
+    monkeypatch.setenv("SHIPID_CACHE_DIR", str(tmp_path))
+    system = _oscillator()
+    assert compiled_function(system.step, build=False) is None        # nothing cached yet
+    forcing = np.sin(0.3 * np.arange(2000))[None, :]
+    vm = system.simulate([1.0, 0.0], 2000, lambda a, b: forcing[:, a:b], [0.5])
+    fast = _oscillator()
+    fast.compile = "always"
+    compiled = fast.simulate([1.0, 0.0], 2000, lambda a, b: forcing[:, a:b], [0.5])
+    assert fast.is_compiled and not system.is_compiled
+    assert np.array_equal(vm["q"], compiled["q"])
+    assert list(tmp_path.glob("steps/*.so"))
+    # a cached library is used at once, even for a short run
+    again = _oscillator()
+    again.simulate([1.0, 0.0], 10, None, [0.5])
+    assert again.is_compiled
