@@ -53,8 +53,11 @@ def register(subparsers) -> argparse.ArgumentParser:
     p.add_argument("--wind-model", choices=["dnv", "blocks", "coefficients"], default="dnv", help="wind loads (default dnv)")
     p.add_argument("--drift", choices=["paper", "dnv"], default="paper", help="mean wave drift formula (default paper)")
     p.add_argument("--no-thruster-effects", action="store_true", help="no current/hull/thruster interaction losses")
-    p.add_argument("--position-noise", type=float, default=0.3, help="σ of the position reference, m (default 0.3)")
-    p.add_argument("--heading-noise", type=float, default=0.1, help="σ of the gyro, deg (default 0.1)")
+    p.add_argument("--position-noise", type=float, default=0.3,
+                   help="σ of the slowly wandering error of the position reference, m (default 0.3)")
+    p.add_argument("--noise-time", type=float, default=20.0, help="correlation time of that error, s (default 20)")
+    p.add_argument("--position-jitter", type=float, default=0.02, help="σ of the white part, m (default 0.02)")
+    p.add_argument("--heading-noise", type=float, default=0.1, help="σ of the wandering gyro error, deg (default 0.1)")
     p.add_argument("--transient", type=float, default=None, help="start-up excluded from statistics, s (default min(600, duration/5))")
     p.add_argument("--decay", action="append", choices=["surge", "sway", "yaw", "all"], help="decay test(s)")
     p.add_argument("--sweep", metavar="START:STOP:STEP", help="heading sweep, deg (environment fixed in the earth frame)")
@@ -85,7 +88,8 @@ def run(args) -> int:
             "observer": args.observer, "feed_forward": not args.no_feed_forward, "excursion": args.excursion,
             "heading_excursion": args.heading_excursion, "integral": not args.no_integral, "wind_model": args.wind_model,
             "drift": args.drift, "thruster_effects": not args.no_thruster_effects, "position_noise": args.position_noise,
-            "heading_noise": args.heading_noise, "transient": args.transient, "decay": list(dict.fromkeys(decay)),
+            "heading_noise": args.heading_noise, "noise_time": args.noise_time, "position_jitter": args.position_jitter,
+            "transient": args.transient, "decay": list(dict.fromkeys(decay)),
             "station_keeping": not args.no_station_keeping, "force": args.force}
     if args.sweep:
         opts["sweep"] = args.sweep

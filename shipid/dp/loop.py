@@ -43,6 +43,7 @@ class LoopOptions:
     observer_settings: ObserverSettings = field(default_factory=ObserverSettings)
     wind_feed_forward: bool = True
     feed_forward_time: float = 10.0          # s, low-pass time constant of the measured wind (moving average)
+    demand_filter_time: float = 0.0          # s, first-order filter of the thrust demand (0: none)
     known_failed: frozenset = frozenset()    # the failure set the allocation learns at the failure time
     table_step_deg: float = 1.0
 
@@ -73,7 +74,7 @@ class DPLoop:
         self.n_thr = thrusters.n
         nx = len(plant.state_names)
         self.sizes = {"plant": nx, "observer": self.observer.state_size, "integral": 3,
-                      "thrusters": thrusters.state_size, "wind_filter": 1}
+                      "thrusters": thrusters.state_size, "wind_filter": 1, "demand": 3}
         offs, k = {}, 0
         for name, size in self.sizes.items():
             offs[name] = (k, k + size)
@@ -94,7 +95,7 @@ class DPLoop:
         out += [f"obs_{i}" for i in range(self.sizes["observer"])]
         out += ["int_x", "int_y", "int_psi"]
         out += [f"thr_{i}" for i in range(self.sizes["thrusters"])]
-        out += ["wind_filtered"]
+        out += ["wind_filtered", "demand_x", "demand_y", "demand_n"]
         return out
 
     def part(self, z, name):
@@ -112,6 +113,7 @@ class DPLoop:
         zi = self.part(z, "integral")
         xt = self.part(z, "thrusters")
         vf = self.part(z, "wind_filter")[0]
+        demand = self.part(z, "demand")
         sn = plant.state_names
         pos = ca.vertcat(xp[sn.index("x")], xp[sn.index("y")], xp[sn.index("psi")])
         u_, v_, r_ = xp[sn.index("u")], xp[sn.index("v")], xp[sn.index("r")]
@@ -150,10 +152,14 @@ class DPLoop:
         # 3. PID + feed-forward
         tau_pid, zi_next = pid_force(self.gains, est["eta"], est["nu"], setpoint, zi, dt)
         tau_req = tau_pid - tau_ff
+        if opts.demand_filter_time > 0:
+            # the thrusters are not asked to follow the demand's high-frequency jitter (sensor noise through
+            # P and D); the lag this adds is small next to the DP's natural periods
+            tau_req = demand + dt / (opts.demand_filter_time + dt) * (tau_req - demand)
         # 4. allocation: intact until the failure is known, then aware of it
-        a_cmd0, t_cmd0, info0 = thr.allocate(tau_req, frozenset())
+        a_cmd0, t_cmd0, info0 = thr.allocate(tau_req, frozenset(), xt)
         if opts.known_failed:
-            a_cmd1, t_cmd1, info1 = thr.allocate(tau_req, opts.known_failed)
+            a_cmd1, t_cmd1, info1 = thr.allocate(tau_req, opts.known_failed, xt)
             a_cmd = ca.if_else(known > 0.5, a_cmd1, a_cmd0)
             t_cmd = ca.if_else(known > 0.5, t_cmd1, t_cmd0)
             scale = ca.if_else(known > 0.5, info1["scale"], info0["scale"])
@@ -173,7 +179,7 @@ class DPLoop:
         u_in = ca.vertcat(tau3[0], tau3[1], K, tau3[2], 0.0, 0.0)
         f = plant.function()
         xp_next = rk4_step(lambda xx, uu, pp: f(xx, uu, pp), xp, u_in, current, dt)
-        z_next = ca.vertcat(xp_next, xo_next, zi_next, xt_next, vf_next)
+        z_next = ca.vertcat(xp_next, xo_next, zi_next, xt_next, vf_next, tau_req)
 
         # outputs at step k
         R = ca.sqrt((pos[0] - setpoint[0]) ** 2 + (pos[1] - setpoint[1]) ** 2)
@@ -251,7 +257,7 @@ class DPLoop:
         if tau_env is not None or np.any(e != 0):
             xt = self._steady_thrusters(demand)
         xo = self.observer.initial_state(eta0, bias0=bias0)
-        return np.concatenate([xp, xo, zi, xt, [wind_speed]])
+        return np.concatenate([xp, xo, zi, xt, [wind_speed], demand])
 
 
 def _allocation_function(thr):

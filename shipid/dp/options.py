@@ -16,7 +16,8 @@ clockwise, relative to the bow at the set-point heading, deg):
     stiffness_fraction, damping_fraction, integral    rules of thumb (0.6, 0.6, true)
     wind_model, drift                 load models as capability: "dnv" | "blocks" | "coefficients"; "paper" | "dnv"
     thruster_effects                  current, hull and thruster–thruster interaction (default true)
-    position_noise, heading_noise     σ of the position reference (m) and gyro (deg)
+    position_noise, heading_noise     σ of the slowly wandering error of the position reference (m) and gyro (deg)
+    noise_time, position_jitter       its correlation time (s) and the white epoch-to-epoch part (m)
     transient                         s excluded from the statistics;  sfoc (g/kWh)
     decay                             ["surge", "sway", "yaw"] or "all": decay tests
     sweep                             headings (deg): a list, or "START:STOP:STEP"; sweep_duration (s)
@@ -36,7 +37,7 @@ KEYS = {"vessel", "thrusters", "wind", "wind_dir", "gusts", "current", "current_
         "gamma", "heading", "duration", "seed", "dt", "fail", "failure_aware", "observer", "feed_forward", "excursion",
         "heading_excursion", "stiffness_fraction", "damping_fraction", "integral", "wind_model", "drift",
         "thruster_effects", "position_noise", "heading_noise", "transient", "sfoc", "decay", "sweep", "sweep_duration",
-        "rao", "force", "title", "station_keeping"}
+        "rao", "force", "title", "station_keeping", "noise_time", "position_jitter", "demand_filter"}
 GUSTS = ("npd", "api", "harris", "davenport", "none")
 
 
@@ -107,6 +108,9 @@ def validate_dp_options(opts: dict, file=None) -> dict:
     out["drift"] = choice("drift", opts.get("drift", "paper"), ("paper", "dnv"), file)
     out["position_noise"] = number("position_noise", opts.get("position_noise", 0.3), "σ ≥ 0 in m", low=0.0, high=50.0, file=file)
     out["heading_noise"] = number("heading_noise", opts.get("heading_noise", 0.1), "σ ≥ 0 in deg", low=0.0, high=10.0, file=file)
+    out["noise_time"] = number("noise_time", opts.get("noise_time", 20.0), "a correlation time ≥ 0 in s (0: white)", low=0.0, high=3600.0, file=file)
+    out["position_jitter"] = number("position_jitter", opts.get("position_jitter", 0.02), "σ ≥ 0 in m", low=0.0, high=10.0, file=file)
+    out["demand_filter"] = number("demand_filter", opts.get("demand_filter", 0.0), "a time constant ≥ 0 in s", low=0.0, high=60.0, file=file)
     out["transient"] = None if opts.get("transient") is None else number("transient", opts["transient"], "a time ≥ 0 in s", low=0.0, file=file)
     if out["transient"] is not None and out["transient"] >= out["duration"]:
         fail("transient", f"transient {out['transient']:g} s ≥ duration {out['duration']:g} s", "a transient shorter than the run", file)

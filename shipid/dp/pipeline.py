@@ -43,7 +43,8 @@ def simulator_from_options(opts: dict, base_dir):
                         stiffness_fraction=opts["stiffness_fraction"], damping_fraction=opts["damping_fraction"],
                         integral=opts["integral"], observer=opts["observer"], wind_feed_forward=opts["feed_forward"],
                         wind=opts["wind_model"], drift=opts["drift"], thruster_effects=opts["thruster_effects"],
-                        sfoc=opts["sfoc"], transient=opts["transient"], force=opts["force"], rao=rao)
+                        sfoc=opts["sfoc"], transient=opts["transient"], force=opts["force"], rao=rao,
+                        demand_filter_time=opts["demand_filter"])
     return DPSimulator(vessel, layout, options=dp_opts, source=vessel_path)
 
 
@@ -61,7 +62,8 @@ def scenario_from_options(opts: dict, thruster_names=None):
                       current_dir_deg=opts["current_dir"], hs=opts["hs"], tp=opts["tp"], wave_dir_deg=opts["wave_dir"],
                       spectrum=opts["spectrum"], gamma=opts["gamma"], duration=opts["duration"], seed=opts["seed"],
                       failures=tuple(failures), position_noise=opts["position_noise"],
-                      heading_noise_deg=opts["heading_noise"])
+                      heading_noise_deg=opts["heading_noise"], noise_time=opts["noise_time"],
+                      position_jitter=opts["position_jitter"])
 
 
 def _progress(total, desc, enabled):

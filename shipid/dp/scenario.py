@@ -49,8 +49,11 @@ class DPScenario:
     duration: float = 3 * 3600.0             # s
     seed: int = 0
     failures: tuple = ()                     # (Failure, ...)
-    position_noise: float = 0.3              # m, σ of the position reference (DGNSS-class)
-    heading_noise_deg: float = 0.1           # deg, σ of the gyro
+    position_noise: float = 0.3              # m, σ of the slowly wandering error of the position reference
+    heading_noise_deg: float = 0.1           # deg, σ of the slowly wandering error of the gyro
+    noise_time: float = 20.0                 # s, correlation time of those errors (first-order Gauss–Markov)
+    position_jitter: float = 0.02            # m, σ of the epoch-to-epoch (white) part
+    heading_jitter_deg: float = 0.01         # deg, σ of the white part of the gyro
     offset: tuple = (0.0, 0.0, 0.0)          # initial [dx (m), dy (m), dψ (deg)] in the earth frame (decay tests)
     setpoint_xy: tuple = (0.0, 0.0)
 
@@ -90,6 +93,8 @@ class ScenarioSignals:
     roll: bool = False
     noise_block: int = 4096
     _cache: dict = field(default_factory=dict, repr=False)
+    _ends: dict = field(default_factory=dict, repr=False)
+    _input_cache: dict = field(default_factory=dict, repr=False)
 
     def __post_init__(self):
         from shipid.environment.gusts import GustRealisation
@@ -114,30 +119,69 @@ class ScenarioSignals:
     def n_inputs(self) -> int:
         return 9 + len(self.thruster_names) + 1
 
-    def _noise(self, k0, k1):
-        """Gaussian noise (3, k1 − k0) drawn in fixed blocks: the same samples whatever the chunking."""
+    def _block(self, b):
+        """Noise block ``b`` (3, noise_block): a first-order Gauss–Markov error (σ, correlation time
+        ``noise_time``: how DGNSS and gyro errors wander) plus white jitter, each block continuing the
+        previous one, so the samples do not depend on how a run is chunked."""
+        from scipy.signal import lfilter
+
+        block = self._cache.get(b)
+        if block is not None:
+            return block
         sc = self.scenario
+        start = self._ends.get(b - 1)
+        if b > 0 and start is None:
+            for j in range(max(self._ends, default=-1) + 1, b):
+                self._block(j)
+            start = self._ends[b - 1]
+        gen = np.random.default_rng(np.random.SeedSequence(self._noise_seed.entropy, spawn_key=(2, b)))
+        drive = gen.standard_normal((3, self.noise_block))
+        white = gen.standard_normal((3, self.noise_block))
+        if start is None:
+            start = gen.standard_normal(3)            # the stationary distribution at t = 0
+        a = float(np.exp(-self.dt / sc.noise_time)) if sc.noise_time > 0 else 0.0
+        wander, _ = lfilter([np.sqrt(1.0 - a * a)], [1.0, -a], drive, axis=1, zi=(a * start)[:, None])
+        self._ends[b] = wander[:, -1]
         sigma = np.array([sc.position_noise, sc.position_noise, np.deg2rad(sc.heading_noise_deg)])[:, None]
+        jitter = np.array([sc.position_jitter, sc.position_jitter, np.deg2rad(sc.heading_jitter_deg)])[:, None]
+        block = self._cache[b] = sigma * wander + jitter * white
+        if len(self._cache) > 4:
+            self._cache.pop(min(self._cache))
+        return block
+
+    def _noise(self, k0, k1):
+        """Position and heading errors (3, k1 − k0) of steps k0..k1−1."""
         out = []
         b0, b1 = k0 // self.noise_block, (k1 - 1) // self.noise_block
         for b in range(b0, b1 + 1):
-            block = self._cache.get(b)
-            if block is None:
-                gen = np.random.default_rng(np.random.SeedSequence(self._noise_seed.entropy, spawn_key=(2, b)))
-                block = self._cache[b] = gen.standard_normal((3, self.noise_block))
-                if len(self._cache) > 4:
-                    self._cache.pop(min(self._cache))
+            block = self._block(b)
             lo = max(k0 - b * self.noise_block, 0)
             hi = min(k1 - b * self.noise_block, self.noise_block)
             out.append(block[:, lo:hi])
-        return sigma * np.hstack(out)
+        return np.hstack(out)
 
     def __call__(self, k0: int, k1: int) -> np.ndarray:
+        """Inputs (n_inputs, k1 − k0) of steps k0..k1−1, assembled from fixed blocks of steps: the
+        values of a step never depend on how a run is chunked (the loop's discrete choices — sector
+        edges, astern running — would otherwise turn round-off differences into different runs)."""
+        out = []
+        b0, b1 = k0 // self.noise_block, (k1 - 1) // self.noise_block
+        for b in range(b0, b1 + 1):
+            block = self._inputs(b)
+            lo = max(k0 - b * self.noise_block, 0)
+            hi = min(k1 - b * self.noise_block, self.noise_block)
+            out.append(block[:, lo:hi])
+        return np.hstack(out)
+
+    def _inputs(self, b) -> np.ndarray:
+        cached = self._input_cache.get(b)
+        if cached is not None:
+            return cached
         from shipid.environment.rao import wave_frequency_motion
 
         sc = self.scenario
-        n = k1 - k0
-        t = (k0 + np.arange(n)) * self.dt
+        n = self.noise_block
+        t = (b * n + np.arange(n)) * self.dt
         w = np.zeros((self.n_inputs, n))
         w[0] = self.gust.speed(t) if self.gust is not None else sc.wind_speed
         if self.sea is not None:
@@ -147,7 +191,7 @@ class ScenarioSignals:
                 w[2:2 + motion.shape[1]] = motion.T[: 4 if self.roll else 3]
         else:
             w[1] = 1.0
-        w[6:9] = self._noise(k0, k1)
+        w[6:9] = self._block(b)
         alive = np.ones((len(self.thruster_names), n))
         known = np.zeros(n)
         for f in sc.failures:
@@ -157,4 +201,7 @@ class ScenarioSignals:
                 known[t >= f.time] = 1.0
         w[9:9 + len(self.thruster_names)] = alive
         w[-1] = known
+        self._input_cache[b] = w
+        if len(self._input_cache) > 3:
+            self._input_cache.pop(min(self._input_cache))
         return w

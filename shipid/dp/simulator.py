@@ -42,6 +42,7 @@ class DPOptions:
     gains: dict | None = None                # explicit {"P": [..3], "D": [..3], "I": [..3]}
     observer: str = "passive"                # passive | ekf
     wind_feed_forward: bool = True
+    demand_filter_time: float = 0.0          # s, first-order filter on the thrust demand (0: none)
     wind: str = "dnv"                        # wind load model, as capability
     drift: str = "paper"                     # mean drift formula, as capability: paper | dnv
     thruster_effects: bool = True            # current, hull and thruster–thruster interaction
@@ -193,7 +194,8 @@ class DPSimulator:
                                    position_noise=max(scenario.position_noise, 1e-3),
                                    heading_noise=max(np.deg2rad(scenario.heading_noise_deg), 1e-5))
             lopts = LoopOptions(dt=opts.dt, observer=opts.observer, observer_settings=obs,
-                                wind_feed_forward=opts.wind_feed_forward, known_failed=known)
+                                wind_feed_forward=opts.wind_feed_forward, known_failed=known,
+                                demand_filter_time=opts.demand_filter_time)
             z_wind = float(self.hull.values.get("z_lateral_wind", 0.0) or 0.0)
             loop = self._loops[key] = DPLoop(self.plant, self.thrusters, wind, drift, self.gains, lopts, wind_height=z_wind)
         return loop
@@ -231,7 +233,8 @@ class DPSimulator:
         stats = StationKeepingStats(system.output_names, opts.dt, self.thrusters.names, transient,
                                     opts.drift_off_factor * opts.excursion,
                                     np.deg2rad(opts.drift_off_factor * opts.heading_excursion_deg), opts.sfoc,
-                                    decimate=max(1, int(round(1.0 / opts.dt))), stop_on_drift_off=stop_on_drift_off)
+                                    decimate=max(1, int(round(1.0 / opts.dt))), stop_on_drift_off=stop_on_drift_off,
+                                    azimuths=[t.name for t in self.layout.thrusters if t.kind == "azimuth"])
         sinks = [stats]
         settings = self.settings(scenario, transient)
         h5 = None

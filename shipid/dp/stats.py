@@ -52,7 +52,8 @@ class StationKeepingStats:
              "alloc_scale", "bias_x", "bias_y", "bias_n", "x_hat", "y_hat", "psi_hat", "x_meas", "y_meas", "psi_meas")
 
     def __init__(self, names, dt: float, thruster_names, transient: float = 0.0, drift_off_radius: float = np.inf,
-                 heading_limit: float = np.inf, sfoc: float = DEFAULT_SFOC, decimate: int = 10, stop_on_drift_off=True):
+                 heading_limit: float = np.inf, sfoc: float = DEFAULT_SFOC, decimate: int = 10, stop_on_drift_off=True,
+                 azimuths=()):
         self.names = list(names)
         self.idx = {n: i for i, n in enumerate(self.names)}
         self.dt = float(dt)
@@ -77,6 +78,10 @@ class StationKeepingStats:
         self._trace = {n: [] for n in self.TRACE if n in self.idx}
         self._trace_t = []
         self._k = 0
+        # azimuth travel (rad) after the transient: how hard the allocation works the slewing gear
+        self.azimuths = [a for a in azimuths if f"alpha_{a}" in self.idx]
+        self.travel = np.zeros(len(self.azimuths))
+        self._last_alpha = None
 
     def write(self, t, y):
         idx = self.idx
@@ -96,6 +101,12 @@ class StationKeepingStats:
             self.power.add(power[keep])
             self.energy += float(power[keep].sum()) * self.dt
             self.util.add(np.vstack([y[idx[f"util_{n}"]][keep] for n in self.thrusters]))
+            if self.azimuths:
+                alpha = np.vstack([y[idx[f"alpha_{a}"]][keep] for a in self.azimuths])
+                prev = alpha[:, :1] if self._last_alpha is None else self._last_alpha
+                steps = np.diff(np.hstack([prev, alpha]), axis=1)
+                self.travel += np.abs(np.arctan2(np.sin(steps), np.cos(steps))).sum(axis=1)
+                self._last_alpha = alpha[:, -1:]
             sat = y[idx["alloc_scale"]][keep] < 0.999
             self.saturated += int(sat.sum())
             self.saturated_late.append((float(t[keep][0]), int(sat.sum()), int(keep.sum())))
@@ -149,5 +160,7 @@ class StationKeepingStats:
             "fuel_rate_kg_per_h": fuel / (n * self.dt / 3600.0) if n else None,
             "saturated_fraction": self.saturated / n if n else None,
             "persistent_saturation": self.persistent_saturation(),
+            "azimuth_travel_deg_per_h": {a: float(np.rad2deg(self.travel[i]) / (n * self.dt / 3600.0)) if n else None
+                                         for i, a in enumerate(self.azimuths)},
         }
         return out

@@ -160,6 +160,12 @@ def write_dp_outputs(folder, summary, run, decays, sweep, sim, title):
         keys = ["mean_R", "sigma_R", "max_R", "mean_psi_deg", "sigma_psi_deg", "max_abs_psi_deg", "mean_utilisation",
                 "mean_power_kW", "fuel_kg", "saturated_fraction", "drift_off", "drift_off_time_s"]
         rep.table(pd.DataFrame([{"quantity": k, "value": stats.get(k)} for k in keys]))
+        travel = stats.get("azimuth_travel_deg_per_h") or {}
+        if travel:
+            rep.text("Azimuth travel (slewing, deg per hour): " + ", ".join(f"{k} {v:.0f}" for k, v in travel.items() if v is not None)
+                     + ". The allocation minimises Σ(T/T_max)² at every step (Serraris eq. 13) with no penalty on turning, so a "
+                     "small demand that changes sign swings an azimuth round; a DP engineer would add thrust biasing "
+                     "(ThrusterSystem azimuth_bias) where that matters.")
         if stats["drift_off"]:
             rep.raw(f'<p class="warn">Drift-off at t = {stats["drift_off_time_s"]:.0f} s: the vessel left the '
                     f'{stats["drift_off_radius_m"]:g} m circle (or its heading limit).</p>')

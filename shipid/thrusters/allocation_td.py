@@ -190,7 +190,7 @@ class TimeDomainAllocation:
         return out
 
     # ------------------------------------------------------------------ SX building
-    def _respond(self, unit, lam, state, mode, bias=None):
+    def _respond(self, unit, lam, state, mode, bias=None, heading=None):
         """u(λ), the Jacobian J_i (6 entries of a symmetric 3×3) and the new sector state.
 
         ``mode``: "free" (sectors ignored), "sticky" (a unit inside a sector is fixed to the nearer
@@ -225,7 +225,9 @@ class TimeDomainAllocation:
             inside, nx, ny = 0, 0.0, 0.0
             for a, b in unit.arcs:
                 ins = inside_arc(vx, vy, a, b)
-                ax, ay = nearest_edge(vx, vy, a, b)
+                # the edge nearer to where the unit points now (when known): a demand wandering about the
+                # middle of a sector must not send the unit from one edge to the other, round the long way
+                ax, ay = nearest_edge(vx, vy, a, b) if heading is None else nearest_edge(heading[0], heading[1], a, b)
                 nx, ny = ca.if_else(ins, ax, nx), ca.if_else(ins, ay, ny)
                 inside = ca.logic_or(inside, ins)
             ex, ey = ca.if_else(fixed, ex, nx), ca.if_else(fixed, ey, ny)
@@ -250,11 +252,12 @@ class TimeDomainAllocation:
             return [c[0, 0] * u[0], c[1, 1] * u[1], c[2, 0] * u[0] + c[2, 1] * u[1]]
         return [c[0, 0] * u[0], c[1, 0] * u[0], c[2, 0] * u[0]]
 
-    def _sweep(self, lam, states, mode, biases):
+    def _sweep(self, lam, states, mode, biases, headings=None):
         """Responses of all units at λ: (u's, J (6), delivered x (3), sector states, (|v|, saturated)'s)."""
         us, new_states, mags, jac, x = [], [], [], [0.0] * 6, [0.0, 0.0, 0.0]
-        for unit, st, b in zip(self.units, states, biases):
-            u, jj, st, mag = self._respond(unit, lam, st, mode, b)
+        headings = headings or [None] * len(self.units)
+        for unit, st, b, hd in zip(self.units, states, biases, headings):
+            u, jj, st, mag = self._respond(unit, lam, st, mode, b, hd)
             us.append(u)
             new_states.append(st)
             mags.append(mag)
@@ -262,8 +265,8 @@ class TimeDomainAllocation:
             jac = [a + b for a, b in zip(jac, jj)]
         return us, jac, x, new_states, mags
 
-    def _newton(self, lam, states, target, mode, biases):
-        _, jac, x, states, mags = self._sweep(lam, states, mode, biases)
+    def _newton(self, lam, states, target, mode, biases, headings=None):
+        _, jac, x, states, mags = self._sweep(lam, states, mode, biases, headings)
         eps = self.eps
         je = [jac[0] + eps, jac[1], jac[2], jac[3] + eps, jac[4], jac[5] + eps]
         step = solve3_sym(je, [target[i] - x[i] for i in range(3)])
@@ -296,7 +299,7 @@ class TimeDomainAllocation:
             inv_s = c if inv_s is None else ca.fmin(inv_s, c)
         return 1.0 / ca.fmax(inv_s, 1.0)
 
-    def __call__(self, tau, bias=None):
+    def __call__(self, tau, bias=None, current=None):
         """Build the allocation of the demand ``tau`` (SX 3: X N, Y N, N N·m).
 
         ``bias``: {unit index: (bx, by)} — thrust biasing: the cost of azimuth i becomes ½|u_i − b_i|²
@@ -309,6 +312,9 @@ class TimeDomainAllocation:
         'utilisation' SX(n) (thrust over its limit in that direction), 'delivered' SX(3) (N, N, N·m: what
         the commands give when executed exactly), 'residual' (relative miss of the scaled demand, ~0 when
         the passes converged), 'fixed_edge' SX(n) (1: held on a forbidden-sector edge).
+        ``current``: {layout index: SX thrust direction (rad) the unit delivers along now}: a demand inside
+        a sector is fixed to the edge nearer to it (the paper's "nearest boundary", taken from the unit's
+        present direction so that the choice does not flip with the demand's noise).
         """
         tau = ca.vec(tau)
         tt = [tau[k] * self.scale_vec[k] for k in range(3)]
@@ -328,9 +334,14 @@ class TimeDomainAllocation:
         jp = self.j0_pinv
         lam = [jp[i, 0] * rhs[0] + jp[i, 1] * rhs[1] + jp[i, 2] * rhs[2] for i in range(3)]
         states = [(0, 0.0, 0.0) for _ in self.units]
+        headings = None
+        if current:
+            headings = [(ca.cos(current[u.index]), ca.sin(current[u.index])) if u.index in current and u.arcs else None
+                        for u in self.units]
         for k in range(self.passes):
-            lam, states = self._newton(lam, states, target, "free" if k < self.free_passes else "sticky", biases)
-        us, _, x, states, _ = self._sweep(lam, states, "sticky", biases)
+            lam, states = self._newton(lam, states, target, "free" if k < self.free_passes else "sticky", biases,
+                                       headings)
+        us, _, x, states, _ = self._sweep(lam, states, "sticky", biases, headings)
         return self._commands(us, states, x, target, scale)
 
     def _commands(self, us, states, deliv, target, scale):

@@ -4,7 +4,7 @@ all as casadi SX expressions so that a whole closed-loop step compiles into one 
 State (``state_size`` = 2n): [α_1..α_n, T_1..T_n] — the actual thrust direction of each unit (rad,
 clockwise from the bow, body frame; fixed at 90° for a tunnel and 0° for a propeller, whose thrust sign
 gives the direction) and its actual thrust setting T (N, the bollard thrust the shaft speed gives at zero
-advance speed; signed for tunnels and propellers, ≥ 0 for azimuths).
+advance speed; signed: an azimuth running astern has T < 0 and pushes towards α + π).
 
 - :meth:`ThrusterSystem.allocate` — Serraris (2009) eq. 13 with its forbidden-zone procedure, see
   :mod:`shipid.thrusters.allocation_td`; one allocation per set of failures it knows of.  Optional
@@ -14,7 +14,9 @@ advance speed; signed for tunnels and propellers, ≥ 0 for azimuths).
 - :meth:`ThrusterSystem.actuate` — rate limits: azimuth turning at ``azimuth_rate`` (default 12°/s, the
   paper's 360° in 30 s) the shortest way round unless that way crosses a forbidden sector in force and the
   other way does not; thrust ramping at ``thrust_rate``·Tmax per second (default 0.2/s: 0 to rated in 5 s,
-  MarPowSim thrusterInit.m ``fRampTime = 5``).  While an azimuth is inside a sector in force (turning
+  MarPowSim thrusterInit.m ``fRampTime = 5``).  With ``azimuth_reverse`` (default) an azimuth whose
+  command lies behind it (by more than 90° + a 15° hysteresis) runs astern, within its reverse rating,
+  rather than slew half a turn each time a small demand changes sign.  While an azimuth is inside a sector in force (turning
   through one when both ways cross), its thrust is ramped down and nothing is delivered.  A failed unit
   (``alive`` = 0) holds its angle and its thrust drops to zero at once.
 - :meth:`ThrusterSystem.forces` — eqs. 14–16: the velocity of each unit through the water
@@ -46,6 +48,8 @@ __all__ = ["ThrusterSystem", "PAPER_HULL_LOSS"]
 
 PAPER_HULL_LOSS = 0.96           # Serraris (2009): default thruster–hull reduction of 4 % of the open-water thrust
 TWO_PI = 2.0 * math.pi
+STEER_THRESHOLD = 0.03                    # of rated thrust: below it an azimuth holds its angle
+REVERSE_HYSTERESIS = math.radians(15.0)   # rad: an azimuth keeps its running direction unless the other is this much nearer
 
 
 def _as_four_quadrant(value) -> FourQuadrant | None:
@@ -68,7 +72,8 @@ class ThrusterSystem:
     def __init__(self, layout: ThrusterLayout, rho: float = 1025.0, azimuth_rate_deg_s: float = 12.0,
                  thrust_rate: float = 0.2, hull_loss=None, current_interaction: bool = True,
                  thruster_interaction: bool = True, four_quadrant=None, jet_range: float = 20.0,
-                 azimuth_bias: float = 0.0, bias_directions_deg=None, **allocation_options):
+                 azimuth_bias: float = 0.0, bias_directions_deg=None, azimuth_reverse: bool = True,
+                 **allocation_options):
         if rho <= 0 or azimuth_rate_deg_s <= 0 or thrust_rate <= 0:
             raise ValueError("rho, azimuth_rate_deg_s and thrust_rate must be positive")
         self.layout = layout
@@ -79,6 +84,8 @@ class ThrusterSystem:
         if not 0.0 <= azimuth_bias < 1.0:
             raise ValueError("azimuth_bias must be in [0, 1)")
         self.azimuth_bias = float(azimuth_bias)
+        self.azimuth_reverse = bool(azimuth_reverse)
+        self.steer_threshold = STEER_THRESHOLD
         self.current_interaction = bool(current_interaction)
         self.thruster_interaction = bool(thruster_interaction)
         self.four_quadrant = _as_four_quadrant(four_quadrant)
@@ -101,9 +108,14 @@ class ThrusterSystem:
         self.sectors = {t.name: [(a, b) for a, b, _ in owned[t.name]] for t in self.thrusters if t.name in owned}
         self.pairs = jet_pairs(self.thrusters, jet_range) if self.thruster_interaction else []
         self.p_rated = []
+        # the four-quadrant torque gives the shape of the power (its rise with inflow, reverse running);
+        # a unit rated in the layout (power_kw) has it scaled so that bollard rated thrust takes the
+        # rated shaft power: fuel then follows the layout's machinery, not the generic propeller's
+        self.power_scale = []
         for t, (fwd, _) in zip(self.thrusters, self.rated):
             p, how = rated_shaft_power(t)
             self.p_rated.append(p)
+            self.power_scale.append(1.0)
             if not t.diameter:
                 self.notes.append(f"{t.name}: no diameter — no thruster–current or thruster–thruster interaction; "
                                   f"power P ∝ |T|^1.5 from {how}")
@@ -114,10 +126,12 @@ class ThrusterSystem:
                 fq = self.four_quadrant
                 n = math.sqrt(fwd / (fq.kt0 * self.rho * t.diameter ** 4))
                 p4 = TWO_PI * n * fq.kq0 * self.rho * n * n * t.diameter ** 5
-                if t.power_kw is not None and abs(p4 / p - 1.0) > 0.25:
-                    self.notes.append(f"{t.name}: the four-quadrant set needs {p4 / 1e3:.0f} kW at rated bollard "
-                                      f"thrust against {p / 1e3:.0f} kW of {how}; power follows the "
-                                      "four-quadrant torque")
+                if t.power_kw is not None:
+                    self.power_scale[-1] = p / p4
+                    if abs(p4 / p - 1.0) > 0.25:
+                        self.notes.append(f"{t.name}: the four-quadrant set needs {p4 / 1e3:.0f} kW at rated bollard "
+                                          f"thrust against {p / 1e3:.0f} kW of {how}; its torque is scaled by "
+                                          f"{p / p4:.3f} so that power follows the layout's rating")
         if self.four_quadrant is not None and any(t.kind == "tunnel" and t.diameter for t in self.thrusters):
             self.notes.append("tunnels use the four-quadrant set along their axis (Va = sway speed at the tunnel); "
                               "their cross-flow (surge-speed) loss is not modelled")
@@ -134,7 +148,8 @@ class ThrusterSystem:
     def from_layout(cls, layout: ThrusterLayout, rho: float = 1025.0, azimuth_rate_deg_s: float = 12.0,
                     thrust_rate: float = 0.2, hull_loss=None, current_interaction: bool = True,
                     thruster_interaction: bool = True, four_quadrant=None, jet_range: float = 20.0,
-                    azimuth_bias: float = 0.0, bias_directions_deg=None, **allocation_options) -> "ThrusterSystem":
+                    azimuth_bias: float = 0.0, bias_directions_deg=None, azimuth_reverse: bool = True,
+                    **allocation_options) -> "ThrusterSystem":
         """The system of ``layout``.
 
         rho (kg/m³); azimuth_rate_deg_s (°/s); thrust_rate (fraction of rated thrust per s);
@@ -144,13 +159,15 @@ class ThrusterSystem:
         jet_range: reach of the Lehn rule in upstream diameters; azimuth_bias: thrust biasing, the
         fraction κ of rated thrust each azimuth keeps along its bias direction (default 0: the paper's
         cost) — the directions ``bias_directions_deg`` {name: deg}, by default towards the azimuths'
-        centroid; allocation_options: passed to
+        centroid; azimuth_reverse: an azimuth whose command lies behind it runs astern instead of
+        slewing half a turn (default True; astern thrust from the layout's reverse rating);
+        allocation_options: passed to
         :class:`~shipid.thrusters.allocation_td.TimeDomainAllocation` (passes, free_passes, tangent,
         trust, scaling, n_seg, max_facets, margin, turn, max_combos).
         """
         return cls(layout, rho, azimuth_rate_deg_s, thrust_rate, hull_loss, current_interaction,
                    thruster_interaction, four_quadrant, jet_range, azimuth_bias, bias_directions_deg,
-                   **allocation_options)
+                   azimuth_reverse, **allocation_options)
 
     def _bias_directions(self, given) -> dict[str, float]:
         """name -> bias direction (rad): ``given`` (degrees by name) or, by default, towards the centroid
@@ -224,11 +241,18 @@ class ThrusterSystem:
             self._allocations[key] = TimeDomainAllocation(self.layout, key, **self.allocation_options)
         return self._allocations[key]
 
-    def allocate(self, tau_req, known_failed=frozenset()):
+    def allocate(self, tau_req, known_failed=frozenset(), state=None):
         """(alpha_cmd SX(n) rad, thrust_cmd SX(n) N, info dict of SX) for the demand ``tau_req`` SX(3)
         [X N, Y N, N N·m]; see :meth:`TimeDomainAllocation.__call__` for ``info``.  With
-        ``azimuth_bias`` > 0 the azimuths are biased (see :attr:`bias_directions`)."""
-        return self.allocation(known_failed)(tau_req, self._bias or None)
+        ``azimuth_bias`` > 0 the azimuths are biased (see :attr:`bias_directions`).  ``state``: the
+        actual thruster state SX(2n); when given, a demand inside a forbidden sector goes to the edge
+        nearer to where the unit pushes now (astern running counted)."""
+        current = None
+        if state is not None:
+            n = self.n
+            current = {k: state[k] + ca.if_else(state[n + k] < 0.0, math.pi, 0.0)
+                       for k in range(n) if self.fixed_alpha(k) is None}
+        return self.allocation(known_failed)(tau_req, self._bias or None, current)
 
     # ------------------------------------------------------------------ sectors in force
     def _active(self, owner, alive):
@@ -262,16 +286,35 @@ class ThrusterSystem:
             if fa is None:
                 cmd = ca.fmin(ca.fmax(thrust_cmd[k], 0.0), fwd)
                 delta = wrap_angle(alpha_cmd[k] - alpha)
+                flip = 0.0                       # π while the unit runs astern: its thrust points at α + π
+                if self.azimuth_reverse and rev > 0.0:
+                    # a command behind the unit is met by running astern instead of slewing round half a turn
+                    # (a hysteresis keeps it from hunting between the two near ±90°); only when astern
+                    # thrust suffices
+                    astern = thrust < 0.0
+                    d_rev = wrap_angle(alpha_cmd[k] + math.pi - alpha)
+                    prefer = (ca.fabs(d_rev) + ca.if_else(astern, 0.0, REVERSE_HYSTERESIS)
+                              < ca.fabs(delta) + ca.if_else(astern, REVERSE_HYSTERESIS, 0.0))
+                    use_rev = ca.logic_and(prefer, cmd <= rev)
+                    delta = ca.if_else(use_rev, d_rev, delta)
+                    flip = ca.if_else(use_rev, math.pi, 0.0)
+                    cmd = ca.if_else(use_rev, -cmd, cmd)
                 if self._sectors[k]:
                     other = delta - ca.if_else(delta > 0.0, TWO_PI, -TWO_PI)
-                    use_other = ca.logic_and(self._crosses_any(k, alpha, delta, alive) > 0.5,
-                                             self._crosses_any(k, alpha, other, alive) < 0.5)
+                    use_other = ca.logic_and(self._crosses_any(k, alpha + flip, delta, alive) > 0.5,
+                                             self._crosses_any(k, alpha + flip, other, alive) < 0.5)
                     delta = ca.if_else(use_other, other, delta)
-                # no command to push, or a dead unit: hold the angle
-                delta = ca.if_else(ca.logic_and(cmd > 1e-9 * fwd, live > 0.5), delta, 0.0)
+                # a dead unit, or a command too small to steer by: hold the angle and push along it what
+                # the command projects on it — the direction of a demand near zero is noise, and following
+                # it would slew the unit round continually
+                small = ca.fabs(cmd) <= self.steer_threshold * fwd
+                along = ca.fmin(ca.fmax(thrust_cmd[k] * ca.cos(alpha_cmd[k] - alpha), -rev if self.azimuth_reverse else 0.0), fwd)
+                cmd = ca.if_else(small, along, cmd)
+                delta = ca.if_else(ca.logic_and(ca.logic_not(small), live > 0.5), delta, 0.0)
+                flip = ca.if_else(small, ca.if_else(along < 0.0, math.pi, 0.0), flip)
                 new_alpha = wrap_angle(alpha + ca.fmin(ca.fmax(delta, -turn), turn))
                 if self._sectors[k]:
-                    cmd = cmd * (1.0 - self._inside_any(k, new_alpha, alive))
+                    cmd = cmd * (1.0 - self._inside_any(k, new_alpha + flip, alive))
             else:
                 cmd = ca.fmin(ca.fmax(thrust_cmd[k], -rev), fwd)
                 new_alpha = ca.SX(fa)
@@ -322,7 +365,7 @@ class ThrusterSystem:
                     t_open = T
                     kq = ca.if_else(T >= 0, fq.kq0, -fq.kq0_reverse)
                     torque = kq * rho * rps * rps * d ** 5
-                power = ca.fmax(TWO_PI * rps * torque, 0.0)
+                power = self.power_scale[k] * ca.fmax(TWO_PI * rps * torque, 0.0)
             else:
                 rps, torque, t_open = ca.SX(0.0), ca.SX(0.0), T
                 power = bollard_power(T, self.rated[k][0], self.p_rated[k])

@@ -10,10 +10,25 @@ from shipid.dp.studies import decay_test
 
 
 def test_calm_water_stays_within_centimetres(dp_sim):
-    """No wind, waves or current: only the 0.3 m noise of the position reference moves the vessel."""
-    run = dp_sim.run(DPScenario(duration=3600.0))
-    assert run.stats["mean_R"] < 0.06 and run.stats["max_R"] < 0.2, run.stats
-    assert run.stats["max_abs_psi_deg"] < 0.1
+    """No wind, waves or current and a good position reference (2 cm jitter, no wander): nothing moves."""
+    run = dp_sim.run(DPScenario(duration=3600.0, position_noise=0.0, heading_noise_deg=0.0))
+    assert run.stats["mean_R"] < 0.02 and run.stats["max_R"] < 0.05, run.stats
+    assert run.stats["max_abs_psi_deg"] < 0.02
+    # and the azimuths are not slewed round by the noise
+    assert max(run.stats["azimuth_travel_deg_per_h"].values()) < 360.0
+
+
+def test_the_vessel_follows_its_wandering_position_reference(dp_sim):
+    """A DGNSS error that wanders (0.3 m, 20 s correlation) moves the vessel with it: the true offset
+    is of the size of the reference error and opposite to it (the DP holds the *measured* position)."""
+    run = dp_sim.run(DPScenario(duration=3600.0), keep=True)
+    res = run.result
+    k = res.t > run.stats["transient_s"]
+    assert 0.1 < run.stats["sigma_R"] < 0.6 and run.stats["max_R"] < 2.5, run.stats
+    error = res["x_meas"][k] - res["x"][k]               # calm sea: the reference error alone
+    x = res["x"][k]
+    n = len(x) // 600 * 600                               # one-minute means: the DP follows the slow part
+    assert np.corrcoef(x[:n].reshape(-1, 600).mean(1), -error[:n].reshape(-1, 600).mean(1))[0, 1] > 0.5
     assert not run.stats["drift_off"]
 
 

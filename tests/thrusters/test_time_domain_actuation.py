@@ -70,7 +70,7 @@ def test_rate_limits_hold_over_a_closed_sequence_of_steps(layout_name, request):
 def test_commands_are_reached_and_forces_match_the_allocation(container):
     """With no losses modelled the settled forces are exactly the allocation's delivered force: the same
     conventions (direction clockwise from the bow, N = x·Fy − y·Fx) on both sides."""
-    system = ThrusterSystem.from_layout(container, hull_loss=1.0, thruster_interaction=False)
+    system = ThrusterSystem.from_layout(container, hull_loss=1.0, thruster_interaction=False, azimuth_reverse=False)
     act, frc = _functions(system)
     tau = ca.SX.sym("tau", 3)
     a, t, info = system.allocate(tau)
@@ -135,7 +135,7 @@ def test_an_unaware_allocation_keeps_commanding_the_failed_unit_which_gives_noth
 def test_turning_goes_the_way_round_that_avoids_a_sector(container):
     """AZS's DNV sector (70°–110°, towards AZP): from 60° to 120° the short way crosses it, so it turns
     the long way, never inside, and keeps delivering thrust."""
-    system = ThrusterSystem.from_layout(container)
+    system = ThrusterSystem.from_layout(container, azimuth_reverse=False)
     act, frc = _functions(system)
     k = system.names.index("AZS")
     sectors = owned_sectors(container)["AZS"]
@@ -183,7 +183,7 @@ def test_a_command_onto_a_sector_edge_is_reached_the_short_way(container, noise)
 def test_inside_a_sector_in_force_no_thrust_is_delivered(drillship):
     """AZ2 (middle of the bow group) has sectors on both sides: from 0° to 180° either way crosses one, so
     it turns the short way and delivers nothing while inside; its thrust setting ramps down meanwhile."""
-    system = ThrusterSystem.from_layout(drillship)
+    system = ThrusterSystem.from_layout(drillship, azimuth_reverse=False)
     act, frc = _functions(system)
     k = system.names.index("AZ2")
     sectors = owned_sectors(drillship)["AZ2"]
@@ -215,3 +215,43 @@ def test_state_layout_and_initial_state(drillship):
     x0 = system.initial_state()
     assert x0.shape == (16,) and np.all(x0[8:] == 0.0)
     assert x0[6] == pytest.approx(math.pi / 2) and x0[0] == 0.0
+
+
+def test_a_command_behind_an_azimuth_is_met_running_astern(container):
+    """The allocation's demand is delivered either way; with astern running the unit turns less than a
+    quarter turn (plus the hysteresis) instead of slewing round, and its thrust is negative."""
+    forward = ThrusterSystem.from_layout(container, hull_loss=1.0, thruster_interaction=False, azimuth_reverse=False)
+    astern = ThrusterSystem.from_layout(container, hull_loss=1.0, thruster_interaction=False)
+    tau = ca.SX.sym("tau", 3)
+    a, t, info = astern.allocate(tau)
+    alloc = ca.Function("alloc", [tau], [a, t])
+    demand = np.array([-2e5, 0.0, 0.0])                   # astern: behind the azimuths that point ahead
+    a_cmd, t_cmd = (np.array(v).ravel() for v in alloc(demand))
+    results = {}
+    for name, system in (("forward", forward), ("astern", astern)):
+        act, frc = _functions(system)
+        x, alive = system.initial_state(), np.ones(system.n)
+        travel = np.zeros(system.n)
+        for _ in range(400):
+            new = np.array(act(x, a_cmd, t_cmd, alive)).ravel()
+            travel += np.abs(_wrap(new[: system.n] - x[: system.n]))
+            x = new
+        tau_out = np.array(frc(x, [0.0, 0.0, 0.0], alive)[0]).ravel()
+        assert np.allclose(tau_out, demand, rtol=1e-6, atol=1.0), name
+        results[name] = (x, travel)
+    azimuths = [k for k, th in enumerate(container.thrusters) if th.kind == "azimuth"]
+    x, travel = results["astern"]
+    assert all(x[astern.n + k] < 0 for k in azimuths)
+    assert all(travel[k] < results["forward"][1][k] - math.radians(60) for k in azimuths)
+
+
+def test_a_demand_too_small_to_steer_by_does_not_turn_the_azimuth(container):
+    system = ThrusterSystem.from_layout(container)
+    act, _ = _functions(system)
+    k = [i for i, th in enumerate(container.thrusters) if th.kind == "azimuth"][0]
+    x = system.initial_state(thrust=np.zeros(system.n))
+    a_cmd, t_cmd = np.zeros(system.n), np.zeros(system.n)
+    a_cmd[k], t_cmd[k] = math.radians(150.0), 0.01 * container.thrusters[k].rated()[0]
+    new = np.array(act(x, a_cmd, t_cmd, np.ones(system.n))).ravel()
+    assert new[k] == x[k]                                                  # holds its angle
+    assert new[system.n + k] == pytest.approx(t_cmd[k] * math.cos(a_cmd[k]))  # pushes what projects on it
