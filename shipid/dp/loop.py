@@ -5,7 +5,7 @@ Each control step of length dt, with the plant state x_k:
 1. the position reference measures y_k = η(x_k) + η_WF,k + noise_k (earth frame);
 2. the observer (passive or EKF) updates its LF estimate from y_k and the thrust of the last step;
 3. the PID (with wind feed-forward) asks τ_req from the estimate;
-4. the allocation turns τ_req into azimuth and thrust commands (aware of a failure once it is known);
+4. the allocation turns τ_req into azimuth and thrust commands (over the thrusters it knows to work);
 5. the thrusters follow their commands at their rate limits and deliver thrust (current, hull and
    thruster–thruster interaction applied; a failed thruster delivers nothing);
 6. the environment loads at the heading of the moment: wind (mean + gust) and slowly varying wave
@@ -14,7 +14,8 @@ Each control step of length dt, with the plant state x_k:
 
 Everything is one casadi expression compiled by :class:`shipid.simulate.SteppedSystem` and run with
 ``mapaccum`` in chunks.  The per-step inputs w_k (gust speed, drift factor, WF motion, noise, alive
-mask, failure-known flag) are prescribed signals generated chunk by chunk by
+mask; a failure-known flag the loop does not use — the simulator switches to the loop of the new
+allocation at the step a failure becomes known) are prescribed signals generated chunk by chunk by
 :mod:`shipid.dp.scenario`; parameters p hold the current, the environment directions and the set-point.
 """
 from __future__ import annotations
@@ -44,7 +45,7 @@ class LoopOptions:
     wind_feed_forward: bool = True
     feed_forward_time: float = 10.0          # s, low-pass time constant of the measured wind (moving average)
     demand_filter_time: float = 0.0          # s, first-order filter of the thrust demand (0: none)
-    known_failed: frozenset = frozenset()    # the failure set the allocation learns at the failure time
+    known_failed: frozenset = frozenset()    # the failed thrusters the allocation knows of (it leaves them out)
     table_step_deg: float = 1.0
 
 
@@ -123,7 +124,6 @@ class DPLoop:
         noise = w[6:9]
         n = self.n_thr
         alive = w[9:9 + n]
-        known = w[9 + n]
         current = p[0:2]
         wind_dir, wave_dir = p[2], p[3]
         setpoint = p[4:7]
@@ -156,15 +156,10 @@ class DPLoop:
             # the thrusters are not asked to follow the demand's high-frequency jitter (sensor noise through
             # P and D); the lag this adds is small next to the DP's natural periods
             tau_req = demand + dt / (opts.demand_filter_time + dt) * (tau_req - demand)
-        # 4. allocation: intact until the failure is known, then aware of it
-        a_cmd0, t_cmd0, info0 = thr.allocate(tau_req, frozenset(), xt)
-        if opts.known_failed:
-            a_cmd1, t_cmd1, info1 = thr.allocate(tau_req, opts.known_failed, xt)
-            a_cmd = ca.if_else(known > 0.5, a_cmd1, a_cmd0)
-            t_cmd = ca.if_else(known > 0.5, t_cmd1, t_cmd0)
-            scale = ca.if_else(known > 0.5, info1["scale"], info0["scale"])
-        else:
-            a_cmd, t_cmd, scale = a_cmd0, t_cmd0, info0["scale"]
+        # 4. allocation over the thrusters it knows to work (a failure it learns of starts a new loop:
+        # the simulator switches loops at that step, so one allocation is built per loop, not two)
+        a_cmd, t_cmd, info = thr.allocate(tau_req, opts.known_failed, xt)
+        scale = info["scale"]
         # 5. thrusters move at their rates and deliver
         xt_next = thr.actuate(xt, a_cmd, t_cmd, alive, dt)
         tau_thr, T_eff, power = thr.forces(xt_next, nu_r, alive)

@@ -48,6 +48,7 @@ class DPOptions:
     thruster_effects: bool = True            # current, hull and thruster–thruster interaction
     hull_loss: float | None = None           # None: the layout's hull_loss, else 0.96 (4 %)
     azimuth_rate_deg_s: float = 12.0         # 360° in 30 s
+    azimuth_reverse: bool = True             # azimuths run astern rather than slew half a turn
     thrust_rate: float | None = None         # fraction of T_max per s (None: the thruster system's default)
     sfoc: float = DEFAULT_SFOC               # g/kWh
     transient: float | None = None           # s excluded from the statistics (None: min(600, duration/5))
@@ -71,7 +72,7 @@ class DPRun:
     timing: dict = field(default_factory=dict)
 
 
-def max_force_per_dof(layout, failed=frozenset(), n_seg: int = 64) -> np.ndarray:
+def max_force_per_dof(layout, failed=frozenset(), n_seg: int = 24) -> np.ndarray:
     """The largest surge force, sway force (N) and yaw moment (N·m) the layout delivers in each DOF
     alone (the smaller of the two senses), from the exact attainable set."""
     from shipid.thrusters.attainable import AttainableSet
@@ -104,6 +105,7 @@ class DPSimulator:
                 expected="a vessel file whose model is valid at U → 0 (e.g. the lagrangian fit), or --force to run it anyway")
         self.hull = hull if hull is not None else resolve_hull(vessel.particulars, layout.hull, layout.source)
         self.plant = Plant(vessel, roll=opts.roll, source=source)
+        self._wind_model()                       # a missing hull quantity is named before anything runs
         self.thrusters = self._thruster_system()
         F_max = max_force_per_dof(layout)
         given = opts.gains or {}
@@ -126,6 +128,7 @@ class DPSimulator:
 
         opts = self.options
         kw = {"rho": float(self.vessel.particulars.rho), "azimuth_rate_deg_s": opts.azimuth_rate_deg_s,
+              "azimuth_reverse": opts.azimuth_reverse,
               "current_interaction": opts.thruster_effects, "thruster_interaction": opts.thruster_effects}
         if opts.thrust_rate is not None:
             kw["thrust_rate"] = opts.thrust_rate
@@ -179,9 +182,10 @@ class DPSimulator:
         return tau
 
     # --- runs ------------------------------------------------------------------------------------
-    def loop(self, scenario: DPScenario) -> DPLoop:
-        """The compiled loop for the scenario's structure (cached: sea state, failure set)."""
-        known = frozenset(f.name for f in scenario.failures if f.aware)
+    def loop(self, scenario: DPScenario, known=frozenset()) -> DPLoop:
+        """The compiled loop for the scenario's structure and the failures the allocation knows of (cached
+        by sea state and failure set)."""
+        known = frozenset(known)
         key = (scenario.hs, scenario.peak_period(), known)
         loop = self._loops.get(key)
         if loop is None:
@@ -199,6 +203,18 @@ class DPSimulator:
             z_wind = float(self.hull.values.get("z_lateral_wind", 0.0) or 0.0)
             loop = self._loops[key] = DPLoop(self.plant, self.thrusters, wind, drift, self.gains, lopts, wind_height=z_wind)
         return loop
+
+    def _segments(self, scenario: DPScenario, n_steps: int) -> list:
+        """[(first step, loop)]: the intact allocation, then from each aware failure's step the loop whose
+        allocation leaves out every failure known by then."""
+        times = sorted({int(np.ceil(f.time / self.options.dt - 1e-9)) for f in scenario.failures if f.aware})
+        out = [(0, self.loop(scenario, frozenset(f.name for f in scenario.failures if f.aware and f.time <= 0)))]
+        for k in times:
+            if 0 < k < n_steps:
+                known = frozenset(f.name for f in scenario.failures
+                                  if f.aware and int(np.ceil(f.time / self.options.dt - 1e-9)) <= k)
+                out.append((k, self.loop(scenario, known)))
+        return out
 
     def _rao(self):
         if self.options.rao is not None:
@@ -219,10 +235,11 @@ class DPSimulator:
         """Run one scenario.  ``h5_path``: stream every output to this HDF5 file; ``keep``: also keep the
         full result in memory (``run.result``)."""
         opts = self.options
-        t0 = time.perf_counter()
-        loop = self.loop(scenario)
-        t_build = time.perf_counter() - t0
         n_steps = int(round(scenario.duration / opts.dt))
+        t0 = time.perf_counter()
+        segments = self._segments(scenario, n_steps)     # [(first step, loop)], a new one per failure learnt
+        loop = segments[0][1]
+        t_build = time.perf_counter() - t0
         signals = ScenarioSignals(scenario, tuple(self.thrusters.names), opts.dt, self._rao(), roll=self.plant.ndof == 4)
         offset = np.array([scenario.offset[0], scenario.offset[1], np.deg2rad(scenario.offset[2])])
         sp = np.array([scenario.setpoint_xy[0], scenario.setpoint_xy[1], scenario.heading])
@@ -245,8 +262,16 @@ class DPSimulator:
         if mem is not None:
             sinks.append(mem)
         t1 = time.perf_counter()
+        x, steps = x0, 0
         try:
-            system.run(x0, n_steps, signals, self.params(scenario), opts.chunk, sinks, progress=progress, stop=stats.stop)
+            for i, (k0, seg) in enumerate(segments):
+                k1 = segments[i + 1][0] if i + 1 < len(segments) else n_steps
+                shifted = (lambda a, b, k0=k0: signals(a + k0, b + k0))
+                x = seg.system.run(x, k1 - k0, shifted, self.params(scenario), opts.chunk, sinks, t0=k0 * opts.dt,
+                                   progress=progress, stop=stats.stop)
+                steps += seg.system.last_step_count
+                if seg.system.last_step_count < k1 - k0:
+                    break
         except BaseException:
             if h5 is not None:
                 h5.abort()
@@ -254,10 +279,10 @@ class DPSimulator:
         t_run = time.perf_counter() - t1
         summary = stats.summary()
         summary["drift_off"] = bool(summary["drift_off"])
-        simulated = system.last_step_count * opts.dt
-        timing = {"build_s": t_build, "run_s": t_run, "steps": system.last_step_count,
-                  "us_per_step": 1e6 * t_run / max(system.last_step_count, 1),
-                  "real_time_factor": simulated / t_run if t_run > 0 else None, "n_instructions": system.n_instructions}
+        simulated = steps * opts.dt
+        timing = {"build_s": t_build, "run_s": t_run, "steps": steps, "us_per_step": 1e6 * t_run / max(steps, 1),
+                  "real_time_factor": simulated / t_run if t_run > 0 else None, "n_instructions": system.n_instructions,
+                  "compiled": all(seg.system.is_compiled for _, seg in segments), "loops": len(segments)}
         settings["timing"] = timing
         if h5 is not None:
             h5.set_settings({**settings, "stats": summary})

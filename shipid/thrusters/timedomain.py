@@ -314,7 +314,11 @@ class ThrusterSystem:
                 flip = ca.if_else(small, ca.if_else(along < 0.0, math.pi, 0.0), flip)
                 new_alpha = wrap_angle(alpha + ca.fmin(ca.fmax(delta, -turn), turn))
                 if self._sectors[k]:
-                    cmd = cmd * (1.0 - self._inside_any(k, new_alpha + flip, alive))
+                    # no thrust while the unit's thrust points into a sector: the target running direction,
+                    # or the present one while the thrust still passes through zero to reverse
+                    now = ca.if_else(thrust < 0.0, math.pi, 0.0)
+                    blocked = ca.fmax(self._inside_any(k, new_alpha + flip, alive), self._inside_any(k, new_alpha + now, alive))
+                    cmd = cmd * (1.0 - blocked)
             else:
                 cmd = ca.fmin(ca.fmax(thrust_cmd[k], -rev), fwd)
                 new_alpha = ca.SX(fa)
@@ -370,7 +374,10 @@ class ThrusterSystem:
                 rps, torque, t_open = ca.SX(0.0), ca.SX(0.0), T
                 power = bollard_power(T, self.rated[k][0], self.p_rated[k])
             hull = self.hull[k](alphas[k]) if isinstance(self.hull[k], HullTable) else self.hull[k]
-            allowed = 1.0 - self._inside_any(k, alphas[k], alive) if self._sectors[k] else 1.0
+            # the direction the force points: α ahead, α + π astern — and astern too when a strong inflow
+            # turns a small ahead setting's open-water thrust negative (four-quadrant)
+            pointing = alphas[k] + ca.if_else(t_open < 0.0, math.pi, 0.0) if self.fixed_alpha(k) is None else alphas[k]
+            allowed = 1.0 - self._inside_any(k, pointing, alive) if self._sectors[k] else 1.0
             eff = t_open * hull * jets[k] * alive[k] * allowed
             fx, fy = eff * cos_a[k], eff * sin_a[k]
             tau = [tau[0] + fx, tau[1] + fy, tau[2] + t.x * fy - t.y * fx]

@@ -32,27 +32,25 @@ def test_the_vessel_follows_its_wandering_position_reference(dp_sim):
     assert not run.stats["drift_off"]
 
 
-@pytest.fixture(scope="module")
-def fast_actuators(dp_sim):
-    """Thrusters that follow their commands within a step: the loop the linear theory describes."""
-    return dp_sim.with_options(thrust_rate=50.0, azimuth_rate_deg_s=3600.0)
-
-
 @pytest.mark.parametrize("dof", ["surge", "sway", "yaw"])
-def test_decay_matches_the_linearised_loop(fast_actuators, dof):
+def test_decay_matches_the_linearised_loop(dp_sim, dof):
     """Released from an offset in calm water, the vessel returns like (M + a) q̈ + (D + d) q̇ + P q = 0:
-    the natural period and damping ratio the gains set (observer in the loop)."""
-    d = decay_test(fast_actuators, dof)
+    the natural period and damping ratio the gains set, with the observer, the allocation and the
+    rate-limited thrusters in the loop (azimuths run astern rather than slew round at the overshoot)."""
+    d = decay_test(dp_sim, dof)
     pred, meas = d.predicted, d.measured
     assert meas["natural_period_s"] == pytest.approx(pred["natural_period_s"], rel=0.06), (pred, meas)
     assert abs(meas["damping_ratio"] - pred["damping_ratio"]) < 0.06, (pred, meas)
     assert abs(d.response[-1]) < 0.05 * d.amplitude
 
 
-def test_rate_limited_thrusters_make_the_decay_slower_and_less_damped(dp_sim, fast_actuators):
-    real, ideal = decay_test(dp_sim, "sway"), decay_test(fast_actuators, "sway")
-    assert real.measured["natural_period_s"] > ideal.measured["natural_period_s"]
-    assert real.measured["damping_ratio"] < ideal.measured["damping_ratio"]
+def test_slewing_azimuths_make_the_decay_slower_and_less_damped(dp_sim):
+    """Without astern running the stern azimuths must slew half a turn when the surge force reverses at
+    the overshoot: the loop is then visibly slower and less damped than the linear theory."""
+    sim = dp_sim.with_options(azimuth_reverse=False)
+    slewing, reversing = decay_test(sim, "surge"), decay_test(dp_sim, "surge")
+    assert slewing.measured["damping_ratio"] < reversing.measured["damping_ratio"] - 0.05
+    assert slewing.measured["natural_period_s"] > reversing.measured["natural_period_s"]
 
 
 def test_statistics_do_not_depend_on_the_chunking(dp_sim):

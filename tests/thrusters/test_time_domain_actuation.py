@@ -199,10 +199,12 @@ def test_inside_a_sector_in_force_no_thrust_is_delivered(drillship):
         _, t_eff, _, allowed = (np.array(v).ravel() for v in frc(x, [0.3, 0.0, 0.0], alive))
         if _inside(x[k], sectors, alive):
             was_inside = True
-            assert allowed[k] == 0.0 and t_eff[k] == 0.0
+            # nothing pushes into the sector (when the inflow makes a small ahead setting's open-water
+            # thrust negative, the force points out of it and is let through)
+            assert (allowed[k] == 0.0 and t_eff[k] == 0.0) or t_eff[k] < 0.0
             assert x[system.n + k] <= previous
         else:
-            assert allowed[k] == 1.0
+            assert allowed[k] == 1.0 or t_eff[k] == 0.0
         previous = x[system.n + k]
     assert was_inside
     assert _wrap(x[k] - cmd_a[k]) == pytest.approx(0.0, abs=1e-12)
