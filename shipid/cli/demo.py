@@ -86,7 +86,8 @@ def _write_index(out: Path, reports: list) -> Path:
 
     page = HtmlReport("shipid demo — reports")
     page.text("The whole loop on the bundled campaigns: identification (both models, compared on held-out runs) "
-              "and the DP capability of the identified container ship.")
+              "the DP capability of the identified container ship, and its time-domain DP simulation "
+              "(3 h of station keeping, decay tests, a heading sweep).")
     items = "".join(f'<li><a href="{p.relative_to(out).as_posix()}">{p.parent.relative_to(out).as_posix()}</a></li>' for p in reports)
     page.raw(f"<ul>{items}</ul>")
     return page.write(out / "index.html")
