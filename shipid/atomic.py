@@ -11,7 +11,25 @@ import shutil
 import tempfile
 from pathlib import Path
 
-__all__ = ["atomic_write_text", "atomic_write_bytes", "atomic_write_json", "atomic_path", "atomic_directory"]
+__all__ = ["atomic_write_text", "atomic_write_bytes", "atomic_write_json", "atomic_path", "atomic_directory", "plain"]
+
+
+def plain(obj):
+    """``obj`` with numpy scalars and arrays, tuples and paths turned into plain JSON values; NaN and
+    infinities become None (plain JSON has neither: an undetermined value is null)."""
+    import math
+
+    if isinstance(obj, dict):
+        return {str(k): plain(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [plain(v) for v in obj]
+    if hasattr(obj, "tolist") and hasattr(obj, "dtype"):          # numpy arrays and scalars
+        return plain(obj.tolist())
+    if isinstance(obj, os.PathLike):
+        return os.fspath(obj)
+    if isinstance(obj, float) and not math.isfinite(obj):
+        return None
+    return obj
 
 
 @contextlib.contextmanager

@@ -18,7 +18,7 @@ from pathlib import Path
 
 import numpy as np
 
-from shipid.atomic import atomic_write_text
+from shipid.atomic import atomic_write_text, plain as _plain
 from shipid.data.campaign import Particulars
 from shipid.errors import VesselFileError
 from shipid.models import model_from_spec
@@ -320,21 +320,6 @@ class Vessel:
 
 def _text(data: dict) -> str:
     return json.dumps(data, indent=1, allow_nan=False) + "\n"
-
-
-def _plain(obj):
-    if isinstance(obj, dict):
-        return {str(k): _plain(v) for k, v in obj.items()}
-    if isinstance(obj, (list, tuple)):
-        return [_plain(v) for v in obj]
-    if isinstance(obj, np.ndarray):
-        return obj.tolist()
-    if isinstance(obj, (np.floating, np.integer, np.bool_)):
-        obj = obj.item()
-    if isinstance(obj, float) and not np.isfinite(obj):
-        return None  # plain JSON has no NaN / Infinity: an undetermined value is null
-    return obj
-
 
 def load_vessel(path) -> Vessel:
     """Read and validate a vessel file; older schema versions are upgraded."""

@@ -65,6 +65,17 @@ class ObserverSettings:
             raise ValueError("observer: the passivity conditions need 1/T_b < 1/T_3 < ω0")
 
 
+def _initial_estimate(eta0, nu0=None, bias0=None) -> np.ndarray:
+    """[ξ (6) = 0, η̂ = eta0, b̂ = bias0 or 0, ν̂ = nu0 or 0]."""
+    x = np.zeros(N_OBS)
+    x[6:9] = eta0
+    if nu0 is not None:
+        x[12:15] = nu0
+    if bias0 is not None:
+        x[9:12] = bias0
+    return x
+
+
 def _rot(psi):
     import casadi as ca
 
@@ -127,13 +138,7 @@ class PassiveObserver:
         self.state_size = N_OBS
 
     def initial_state(self, eta0, nu0=None, bias0=None) -> np.ndarray:
-        x = np.zeros(N_OBS)
-        x[6:9] = eta0
-        if nu0 is not None:
-            x[12:15] = nu0
-        if bias0 is not None:
-            x[9:12] = bias0
-        return x
+        return _initial_estimate(eta0, nu0, bias0)
 
     def step(self, x, y, tau, dt):
         """Next state after ``dt`` (s) with measurement y and known thrust τ held (RK4)."""
@@ -178,12 +183,7 @@ class ExtendedKalmanFilter:
         self.state_size = N_OBS + N_OBS * N_OBS
 
     def initial_state(self, eta0, nu0=None, bias0=None, p0=None) -> np.ndarray:
-        x = np.zeros(N_OBS)
-        x[6:9] = eta0
-        if nu0 is not None:
-            x[12:15] = nu0
-        if bias0 is not None:
-            x[9:12] = bias0
+        x = _initial_estimate(eta0, nu0, bias0)
         if p0 is None:
             m = np.diag(self.model.M)
             r_g = float(np.sqrt(m[2] / m[1]))

@@ -16,9 +16,8 @@ import json
 import sys
 from pathlib import Path
 
-import numpy as np
 
-from shipid.atomic import atomic_directory
+from shipid.atomic import atomic_directory, plain as _plain
 from shipid.dp.options import validate_dp_options
 from shipid.errors import InputError, PipelineError
 
@@ -116,23 +115,6 @@ def run_dp(opts: dict, base_dir, out_dir, progress: bool = True, source=None) ->
         write_dp_outputs(tmp, summary, run, decays, sweep, sim, opts.get("title") or f"{sim.vessel.name} — DP simulation")
         (tmp / "stats.json").write_text(json.dumps(_plain(summary), indent=1, allow_nan=False) + "\n", encoding="utf-8")
     return summary
-
-
-def _plain(obj):
-    if isinstance(obj, dict):
-        return {str(k): _plain(v) for k, v in obj.items()}
-    if isinstance(obj, (list, tuple)):
-        return [_plain(v) for v in obj]
-    if isinstance(obj, np.ndarray):
-        return _plain(obj.tolist())
-    if isinstance(obj, (np.floating, np.integer, np.bool_)):
-        obj = obj.item()
-    if isinstance(obj, float) and not np.isfinite(obj):
-        return None
-    if isinstance(obj, Path):
-        return str(obj)
-    return obj
-
 
 def run_pipeline(config: dict, base_dir: Path, out_dir: Path, source=None) -> dict:
     """Entry point for ``shipid run``: the ``[dp]`` section of a pipeline TOML."""

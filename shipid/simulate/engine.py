@@ -28,7 +28,8 @@ from pathlib import Path
 
 import numpy as np
 
-from shipid.simulate.result import SimulationResult, _plain
+from shipid.atomic import plain as _plain
+from shipid.simulate.result import SimulationResult
 
 __all__ = ["SteppedSystem", "MemorySink", "HDF5Sink", "compiled_function", "COMPILE_AFTER_STEPS"]
 

@@ -14,7 +14,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from shipid.atomic import atomic_path
+from shipid.atomic import atomic_path, plain as _plain
 
 __all__ = ["SimulationResult", "read_result_hdf5"]
 
@@ -98,16 +98,3 @@ def read_result_hdf5(path) -> SimulationResult:
         settings = json.loads(h5.attrs.get("settings", "{}"))
     return SimulationResult(t, signals, settings, units)
 
-
-def _plain(obj):
-    if isinstance(obj, dict):
-        return {str(k): _plain(v) for k, v in obj.items()}
-    if isinstance(obj, (list, tuple)):
-        return [_plain(v) for v in obj]
-    if isinstance(obj, np.ndarray):
-        return obj.tolist()
-    if isinstance(obj, (np.floating, np.integer, np.bool_)):
-        return obj.item()
-    if isinstance(obj, Path):
-        return str(obj)
-    return obj
