@@ -66,3 +66,16 @@ def test_numerical_core_does_not_plot():
 def test_modules_stay_small():
     big = [f"{p.relative_to(ROOT)} ({n} lines)" for p in ROOT.rglob("*.py") if (n := len(p.read_text().splitlines())) > 600]
     assert not big, big
+
+
+def test_dp_and_the_manoeuvres_never_import_each_other():
+    """The DP simulator and the manoeuvres are two users of the time-domain core, side by side."""
+    manoeuvre_modules = {"shipid.simulate.manoeuvres", "shipid.simulate.manoeuvre_metrics", "shipid.simulate.propulsion",
+                         "shipid.simulate.imo", "shipid.simulate.replay"}
+    problems = []
+    for path in (ROOT / "dp").rglob("*.py"):
+        problems += [f"{path.name} imports {m}" for m in _imports(path) if m in manoeuvre_modules]
+    for name in manoeuvre_modules:
+        path = ROOT / "simulate" / f"{name.rsplit('.', 1)[1]}.py"
+        problems += [f"{path.name} imports {m}" for m in _imports(path) if m.startswith("shipid.dp")]
+    assert not problems, problems

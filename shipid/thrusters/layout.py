@@ -30,6 +30,9 @@ File format (SI, body frame x forward, y to starboard, z down; angles in ``*_deg
     drive = "azimuth"               # η_M: "tunnel", "azimuth", "shaft", "pod", "cycloidal", "rim", ...
     forbidden_deg = [[80.0, 100.0]] # azimuths: sectors of thrust direction that are not allowed
     hull_loss = 0.97                # thruster–hull loss factor (e.g. Coanda), default 1
+    hull_loss_deg = [[0.0, 0.90], [90.0, 0.97], [180.0, 0.95], [270.0, 0.97]]
+                                    # azimuths: [thrust direction (deg), factor] pairs, linear in between
+                                    # (time-domain DP only; capability uses hull_loss)
     rudder = { area = 33.0, profile = "naca" }   # propellers: a rudder behind (3.10)
 
 Thrust directions are the direction the thrust vector points, clockwise from the bow in the body frame
@@ -52,7 +55,7 @@ __all__ = ["Thruster", "ThrusterLayout", "load_thrusters", "parse_thrusters"]
 KINDS = ("azimuth", "tunnel", "propeller")
 THRUSTER_KEYS = {
     "name", "kind", "x", "y", "z", "group", "max_thrust", "max_thrust_reverse", "diameter", "power_kw",
-    "ducted", "pitch", "inlet", "drive", "forbidden_deg", "hull_loss", "rudder", "note",
+    "ducted", "pitch", "inlet", "drive", "forbidden_deg", "hull_loss", "hull_loss_deg", "rudder", "note",
 }
 RUDDER_KEYS = {"area", "profile", "nozzle", "max_angle_deg"}
 TOP_KEYS = {"thruster", "hull", "settings", "skeg", "name", "description", "note", "source"}
@@ -82,6 +85,7 @@ class Thruster:
     drive: str | None = None
     forbidden: tuple = ()            # ((start, end), ...) rad, clockwise, start < end after unwrapping
     hull_loss: float = 1.0
+    hull_loss_table: tuple | None = None   # ((direction rad, factor), ...) for the time domain
     rudder: dict | None = None
 
     @property
@@ -293,6 +297,25 @@ def _parse_one(entry, file, row, names) -> Thruster:
         if not 0.0 < loss <= 1.0:
             raise ThrusterFileError("hull_loss must be in (0, 1]", file=file, row=row, column="hull_loss", expected="0 < factor ≤ 1")
         kw["hull_loss"] = loss
+    if "hull_loss_deg" in entry:
+        table = entry["hull_loss_deg"]
+        if kind != "azimuth":
+            raise ThrusterFileError("hull_loss_deg applies to azimuth thrusters only", file=file, row=row,
+                                    column="hull_loss_deg", expected="hull_loss (a single factor) for a fixed thruster")
+        if not isinstance(table, list) or len(table) < 2 or any(not isinstance(p, list) or len(p) != 2 for p in table):
+            raise ThrusterFileError("hull_loss_deg must be a list of [direction_deg, factor] pairs", file=file, row=row,
+                                    column="hull_loss_deg", expected="[[0.0, 0.9], [90.0, 0.97], ...] (at least two)")
+        pairs = []
+        for a, f in table:
+            a, f = _number(a, file, row, "hull_loss_deg"), _number(f, file, row, "hull_loss_deg")
+            if not 0.0 < f <= 1.0:
+                raise ThrusterFileError(f"hull-loss factor {f:g} out of range", file=file, row=row, column="hull_loss_deg",
+                                        expected="factors in (0, 1]")
+            pairs.append((math.radians(a % 360.0), f))
+        if len({a for a, _ in pairs}) != len(pairs):
+            raise ThrusterFileError("hull_loss_deg repeats a direction", file=file, row=row, column="hull_loss_deg",
+                                    expected="distinct directions (modulo 360°)")
+        kw["hull_loss_table"] = tuple(pairs)
     if "forbidden_deg" in entry:
         if kind != "azimuth":
             raise ThrusterFileError("forbidden_deg applies to azimuth thrusters only", file=file, row=row,

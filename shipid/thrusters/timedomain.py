@@ -153,7 +153,8 @@ class ThrusterSystem:
         """The system of ``layout``.
 
         rho (kg/m³); azimuth_rate_deg_s (°/s); thrust_rate (fraction of rated thrust per s);
-        hull_loss: None (each unit's ``hull_loss`` when < 1, else the paper's 0.96), a float for all, or
+        hull_loss: None (each unit's ``hull_loss_deg`` table, else its ``hull_loss`` when < 1, else the paper's
+        0.96), a float for all, or
         {name: float | HullTable | (angles_deg, factors)}; four_quadrant: None (Smogeli), False (none), a
         FourQuadrant, (A_T, B_T, A_Q, B_Q) or {"A_T": .., "B_T": .., "A_Q": .., "B_Q": ..};
         jet_range: reach of the Lehn rule in upstream diameters; azimuth_bias: thrust biasing, the
@@ -193,6 +194,8 @@ class ThrusterSystem:
     @staticmethod
     def _hull_factor(t, hull_loss):
         default = t.hull_loss if t.hull_loss < 1.0 else PAPER_HULL_LOSS
+        if getattr(t, "hull_loss_table", None):
+            default = HullTable([math.degrees(a) for a, _ in t.hull_loss_table], [f for _, f in t.hull_loss_table])
         if isinstance(hull_loss, dict):
             value = hull_loss.get(t.name, default)
         else:

@@ -133,3 +133,26 @@ def test_layout_power_kw_sets_the_fallback_rating():
                          {"name": "C", "kind": "tunnel", "x": -40.0, "y": 0.0, "max_thrust": 2e5}]}
     system = ThrusterSystem.from_layout(parse_thrusters(data))
     assert system.p_rated[0] == pytest.approx(3000e3 * 0.93)       # P = P_B·η_M, DNV-ST-0111 Table 3-4
+
+
+def test_a_hull_loss_table_in_the_thruster_file_reaches_the_time_domain():
+    import casadi as ca
+
+    from shipid.errors import ThrusterFileError
+    from shipid.thrusters.layout import parse_thrusters
+
+    base = {"thruster": [
+        {"name": "AZ", "kind": "azimuth", "x": -70.0, "y": 0.0, "max_thrust": 4e5, "diameter": 3.0,
+         "hull_loss_deg": [[0.0, 0.8], [90.0, 1.0], [180.0, 0.9], [270.0, 1.0]]},
+        {"name": "T1", "kind": "tunnel", "x": 70.0, "y": 0.0, "max_thrust": 2e5},
+        {"name": "T2", "kind": "tunnel", "x": 60.0, "y": 0.0, "max_thrust": 2e5}]}
+    layout = parse_thrusters(base)
+    system = ThrusterSystem.from_layout(layout, current_interaction=False, thruster_interaction=False)
+    s, v, a = ca.SX.sym("s", 6), ca.SX.sym("v", 3), ca.SX.sym("a", 3)
+    f = ca.Function("f", [s, v, a], [system.forces(s, v, a)[1]])
+    for angle, factor in ((0.0, 0.8), (45.0, 0.9), (180.0, 0.9)):
+        x = system.initial_state(alpha=[np.radians(angle), 0, 0], thrust=[1e5, 0, 0])
+        assert float(f(x, [0, 0, 0], [1, 1, 1])[0]) == pytest.approx(factor * 1e5)
+    bad = {"thruster": [dict(base["thruster"][0], hull_loss_deg=[[0.0, 1.2], [90.0, 1.0]])] + base["thruster"][1:]}
+    with pytest.raises(ThrusterFileError, match="hull_loss_deg"):
+        parse_thrusters(bad)
