@@ -86,7 +86,7 @@ def allocation(sim):
     for k in range(2000):
         f(demands[:, k])
     per_call = (time.perf_counter() - t0) / 2000
-    print(f"allocation ({thr.n} thrusters, {f.n_instructions()} instructions): {1e6 * mapped:.2f} us compiled in the "
+    print(f"allocation ({thr.n} thrusters, {f.n_instructions()} instructions): {1e6 * mapped:.2f} us in casadi's virtual machine (mapaccum), "
           f"loop, {1e6 * per_call:.1f} us per call from Python")
 
 
