@@ -103,14 +103,15 @@ def decay_figure(decays):
 
 
 def sweep_polar_figure(sweep):
-    """σ(R) and σ(ψ) against the set-point heading (Serraris 2009, Fig. 11), as polar plots."""
-    h = np.deg2rad(sweep.headings_deg)
+    """σ(R) and σ(ψ) against the set-point heading: polar (top) and as Serraris (2009) Fig. 11 (bottom)."""
+    h_deg = np.asarray(sweep.headings_deg, float)
+    h = np.deg2rad(h_deg)
     sr = np.array([s["sigma_R"] if s["sigma_R"] is not None else np.nan for s in sweep.stats])
     sp = np.array([s["sigma_psi_deg"] if s["sigma_psi_deg"] is not None else np.nan for s in sweep.stats])
     off = np.array([bool(s["drift_off"] or s["persistent_saturation"]) for s in sweep.stats])
-    fig = plt.figure(figsize=(10, 4.6))
+    fig = plt.figure(figsize=(10, 8.6))
     for k, (values, label) in enumerate(((sr, "σ(R) (m)"), (sp, "σ(ψ) (deg)"))):
-        ax = fig.add_subplot(1, 2, k + 1, projection="polar")
+        ax = fig.add_subplot(2, 2, k + 1, projection="polar")
         ax.set_theta_zero_location("N")
         ax.set_theta_direction(-1)
         ax.plot(h, values, "o-", color="tab:blue", ms=4)
@@ -118,6 +119,14 @@ def sweep_polar_figure(sweep):
             ax.plot(h[off], values[off], "x", color="tab:red", ms=8, mew=2, label="drift-off / saturated")
             ax.legend(fontsize=7, loc="lower left")
         ax.set_title(f"{label} against set-point heading", fontsize=9)
+        lin = fig.add_subplot(2, 2, k + 3)
+        lin.plot(h_deg, values, "o-", color="tab:blue", ms=4)
+        if off.any():
+            lin.plot(h_deg[off], values[off], "x", color="tab:red", ms=8, mew=2, label="drift-off / saturated")
+            lin.legend(fontsize=7)
+        lin.set_xlabel("set-point heading (deg)")
+        lin.set_ylabel(label)
+        lin.grid(alpha=0.3)
     fig.tight_layout()
     return fig
 
