@@ -29,6 +29,11 @@ def test_dp_sim_writes_statistics_time_series_figures_and_report(tmp_path, capsy
     assert stats["settings"]["scenario"]["failures"][0]["name"] == "AZS"
     with h5py.File(out / "timeseries.h5") as h5:
         assert h5["t"].shape == (9000,) and h5["signals/R"].attrs["units"] == "m"
+    from shipid.simulate import read_result_hdf5
+
+    frame = read_result_hdf5(out / "timeseries.h5").to_pandas()
+    assert {"t", "x", "y", "psi_deg", "R", "T_AZS", "power"} <= set(frame.columns) and len(frame) == 9000
+    assert (frame.loc[frame.t >= 600.0, "T_AZS"] == 0.0).all()
     assert (out / "timeseries.csv").read_text().startswith("# units: s,")
     for name in ("offset_heading.png", "offset_heading.svg", "thrust.png", "report.html", "gains.csv"):
         assert (out / name).is_file(), name
