@@ -8,7 +8,8 @@ Layers (a module imports only from layers above it in this list):
     vessel                         the exported vessel file: load/save, force evaluation
     identify, synthetic            estimators, fit results, diagnostics, cross-validation; test campaigns
     simulate, environment,         the time-domain core (plant, integrators, compiled runs) and the IMO
-    thrusters, execute             manoeuvres; environment and thrusters shared by the pipelines; sweeps
+    thrusters, control, execute    manoeuvres; environment, thrusters, controllers and observers shared by
+                                   the pipelines; sweeps
     capability, dp, mooring        the pipelines
     report                         figures and HTML (the only place that plots; pipelines' orchestration
                                    modules write their report sections through it)

@@ -11,7 +11,7 @@ ROOT = Path(__file__).resolve().parents[1] / "shipid"
 LAYERS = {
     "errors": 0, "atomic": 0, "units": 0, "kinetics": 0, "validation": 0,
     "data": 1, "models": 2, "vessel": 3, "identify": 4, "synthetic": 4, "simulate": 5,
-    "environment": 5, "thrusters": 5, "execute": 5,
+    "environment": 5, "thrusters": 5, "execute": 5, "control": 5,
     "capability": 6, "dp": 6, "mooring": 6,
     "report": 7, "cli": 8,
 }
@@ -52,7 +52,7 @@ def test_lower_layers_do_not_import_higher_ones():
 
 
 def test_numerical_core_does_not_plot():
-    core = ("data", "models", "identify", "vessel", "simulate", "environment", "thrusters")
+    core = ("data", "models", "identify", "vessel", "simulate", "environment", "thrusters", "control")
     offenders = []
     for path in ROOT.rglob("*.py"):
         name, _ = _layer_of(path)

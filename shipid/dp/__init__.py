@@ -2,8 +2,8 @@
 with forbidden zones, thruster failures and interaction losses, on the shared time-domain core.
 
 - :mod:`shipid.dp.scenario` — what a run faces (environment, noise, failures) and its per-step signals.
-- :mod:`shipid.dp.observer` — the passive nonlinear observer and an EKF.
-- :mod:`shipid.dp.controller` — PID gains by the paper's rules of thumb and the control law.
+- :mod:`shipid.control` (below the pipelines, shared with the mooring study) — the passive observer,
+  the EKF, PID gains by the paper's rules of thumb and the control law.
 - :mod:`shipid.dp.loop` — the closed loop compiled into one step.
 - :mod:`shipid.dp.simulator` — a vessel + layout, runs of scenarios with streaming statistics.
 - :mod:`shipid.dp.studies` — decay tests, heading sweep with drift-off detection.

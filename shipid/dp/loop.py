@@ -24,8 +24,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from shipid.dp.controller import PIDGains, pid_force
-from shipid.dp.observer import make_observer, ObserverSettings
+from shipid.control.pid import PIDGains, pid_force
+from shipid.control.observers import make_observer, ObserverSettings
 from shipid.environment.directional import DirectionalTable
 from shipid.simulate.engine import SteppedSystem
 from shipid.simulate.integrators import rk4_step

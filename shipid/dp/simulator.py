@@ -18,7 +18,7 @@ from pathlib import Path
 
 import numpy as np
 
-from shipid.dp.controller import rule_of_thumb_gains
+from shipid.control.pid import rule_of_thumb_gains
 from shipid.dp.loop import DPLoop, LoopOptions
 from shipid.dp.scenario import DPScenario, ScenarioSignals
 from shipid.dp.stats import DEFAULT_SFOC, StationKeepingStats
@@ -191,7 +191,7 @@ class DPSimulator:
         if loop is None:
             opts = self.options
             wind, drift = self.load_models(scenario)
-            from shipid.dp.observer import ObserverSettings
+            from shipid.control.observers import ObserverSettings
 
             tp = scenario.peak_period()
             obs = ObserverSettings(wave_frequency=2 * np.pi / tp if tp else 0.8,
