@@ -137,7 +137,7 @@ def pvs_row(pvs: Path, hours: float, pvs_steps: int = 20000):
         eta = attitudeEuler(eta, nu, dt)
     pvs_us = 1e6 * (time.perf_counter() - t0) / pvs_steps
     # shipid: the same vessel, current, gains and set-point
-    from shipid.dp.controller import PIDGains
+    from shipid.control.pid import PIDGains
     from shipid.dp.loop import DPLoop, LoopOptions
     from shipid.dp.scenario import DPScenario, ScenarioSignals
     from shipid.dp.stats import StationKeepingStats

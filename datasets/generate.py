@@ -1,6 +1,7 @@
 #!/usr/bin/env python3
-"""Generate the two synthetic PMM (captive model test) campaigns shipped in ``datasets/``, and the
-free-running trials of the container ship (``container_free_running``).
+"""Generate the two synthetic PMM (captive model test) campaigns shipped in ``datasets/``, the
+free-running trials of the container ship (``container_free_running``) and the low-speed captive
+campaign of a semi-submersible drilling rig (``semisub_rig``).
 
 The campaigns are produced from two published manoeuvring models, re-implemented here from the
 coefficient tables in ``shared/reference/coefficients.md`` (values read from Fossen's MSS toolbox,
@@ -38,6 +39,14 @@ has no dynamometer: the force of the water on it is what accelerates it, tau_H =
 which is what ``X, Y, K, N`` hold (so the campaign format stays valid).  Extra columns ``x``, ``y``
 (m, earth frame, north and east) and ``psi`` (rad, unwrapped) give the track.  See :func:`free_running_trials`.
 
+Semi-submersible rig
+--------------------
+``semisub_rig`` is a GM4000-class rig (COSL Pioneer's length, width and draught) in 3 DOF at 0-1.5 m/s:
+tows ahead, astern, sideways and oblique, surge and sway oscillations at rest and at 1 m/s, yaw
+oscillations and steady rotations.  Its forces are tau_H = -M_A nu_dot - C_A(nu) nu - D nu - D_q |nu| nu,
+with the added mass and linear damping of Fossen's MSS rig Froude-scaled to this displacement and the
+quadratic drag of the submerged columns and pontoons.  See :class:`SemiSubmersible`.
+
 Usage::
 
     python datasets/generate.py [--out DIR] [--seed 1]
@@ -69,6 +78,11 @@ __all__ = [
     "free_running_matrix",
     "simulate_free_running",
     "free_running_trials",
+    "SemiSubmersible",
+    "RigRunSpec",
+    "semisub_test_matrix",
+    "rig_kinematics",
+    "semisub_campaign",
     "main",
 ]
 
@@ -850,6 +864,380 @@ def free_running_trials(seed: int = 1) -> tuple[dict, pd.DataFrame, pd.DataFrame
 
 
 # ------------------------------------------------------------------------------------------------
+# GM4000-class semi-submersible drilling rig, 3 DOF, low speed
+# ------------------------------------------------------------------------------------------------
+SEMISUB_NAME = "semisub_rig"
+SEMISUB_STATIC_DURATION = 40.0   # s: a low-speed tow needs longer than 20 s to average the same force noise
+
+
+class SemiSubmersible:
+    """A GM4000-class semi-submersible drilling rig (COSL Pioneer / Island Innovator class), 3 DOF.
+
+    State ``nu = [u, v, r]`` (m/s, m/s, rad/s), body frame at the centre of the waterplane (x forward along
+    the pontoons, y to starboard, z down; the rig is symmetric about both axes, so the CG is on the z axis).
+    The low-frequency hydrodynamics are those of a DP / mooring model in dimensional form::
+
+        tau_H = -M_A nu_dot - C_A(nu) nu - D nu - D_q |nu| nu
+
+    * ``M_A = diag(A11, A22, A66)``: Fossen's MSS reference rig (``SIMrig.m``) Froude-scaled to this
+      displacement (length ratio lam = (m / m_MSS)^(1/3): masses lam^3, yaw inertias lam^5);
+    * ``C_A(nu) nu = [-A22 v r, A11 u r, (A22 - A11) u v]``: Kirchhoff's added-mass Coriolis and Munk terms
+      (ideal fluid), so the campaign is consistent with any model that derives them from M_A;
+    * ``D = diag(D11, D22, D66)`` from the MSS time constants (m + A)/D = (100, 200, 80) s, Froude-scaled
+      (times lam^0.5): constant, acting at every speed;
+    * ``D_q = diag(X_q, Y_q, N_q)``: the drag of the submerged columns and pontoons, 1/2 rho C_d A in
+      surge and sway, and the strip integral of the same drag over the members' lever arms in yaw.
+
+    Every value that is not a COSL Pioneer figure or an MSS value is an assumption; they are class
+    attributes here and listed in datasets/README.md.
+    """
+
+    name = SEMISUB_NAME
+    dofs = ("X", "Y", "N")
+    rotational = np.array([False, False, True])
+
+    # COSL Pioneer (GM4000; DNV / researchinchina / Energy Voice, 2010) [V]
+    L = 104.5                  # m, overall length (taken as the pontoon length)
+    B = 65.0                   # m, overall (module) width
+    T = 17.75                  # m, operating draught
+    depth = 36.85              # m, module depth (keel to main deck)
+    rho = 1025.0
+    g = 9.81
+    U0 = 1.0                   # m/s, nominal speed of the campaign (a current / towing speed of DP work)
+
+    # Hull geometry (assumptions, within the ranges the notes give for the GM4000 class)
+    pontoon_width, pontoon_height = 16.0, 9.0        # m (notes: 16-18 m x 9-10 m)
+    pontoon_fullness = 0.95                          # rounded ends and bilges of the box
+    pontoon_y = 24.5                                 # m: pontoon and column centrelines, outer edges at B/2
+    column_width, column_corner_radius = 16.0, 2.0   # m, 4 square columns (notes: 16-17 m)
+    column_x = 36.0                                  # m, column centres at x = +-36 m, y = +-24.5 m
+    deck_length, deck_depth = 88.0, 7.0              # m, deck box 88 x 65 x 7 m over the columns
+    GM = 0.5                                         # m, the MSS rig's operational GM_T (not used in 3 DOF)
+
+    # Drag coefficients (assumptions; notes: square columns 1.0-1.5, rectangular pontoons 1.0-2.0)
+    cd_column = 1.0            # square column with 2 m corner radii, any flow direction, no shielding
+    cd_pontoon_axial = 1.0     # pontoon end-on (frontal area b x h)
+    cd_pontoon_cross = 1.5     # pontoon in cross flow (b/h = 1.8), no shielding of the leeward pontoon
+
+    # Fossen's MSS "rig" (VESSELS/SIMrig.m, data_rig.m): SI values as published
+    MSS_MASS, MSS_IZ = 2.7e7, 3.72e10                 # kg, kg m^2
+    MSS_ADDED = (1.7e7, 4.2e7, 3.20e10)               # A11, A22 (kg), A66 (kg m^2)
+    MSS_TIME_CONSTANTS = (100.0, 200.0, 80.0)         # s, (m + A)/D in surge, sway, yaw
+    MSS_DAMPING = (4e5, 3e5, 8.66e8)                  # D11, D22 (N s/m), D66 (N m s): for comparison only
+    MSS_RADII = (30.0, 32.0, 37.0)                    # m, r_x, r_y, r_z
+
+    def __init__(self) -> None:
+        self.column_height = self.T - self.pontoon_height                     # m, submerged column height
+        self.air_gap = self.depth - self.deck_depth - self.T                  # m, waterline to deck box underside
+        column_area = self.column_width**2 - (4.0 - np.pi) * self.column_corner_radius**2
+        v_pontoons = 2 * self.L * self.pontoon_width * self.pontoon_height * self.pontoon_fullness
+        v_columns = 4 * column_area * self.column_height
+        self.displacement = v_pontoons + v_columns                            # m^3
+        self.mass = self.rho * self.displacement                              # kg (floating freely)
+        self.lam = (self.mass / self.MSS_MASS) ** (1.0 / 3.0)                 # Froude length ratio to MSS
+        lam = self.lam
+        self.Iz = self.MSS_IZ * lam**5                                        # kg m^2, about the CG
+        self.Ix = self.mass * (self.MSS_RADII[0] * lam) ** 2
+        self.A = np.array([self.MSS_ADDED[0] * lam**3, self.MSS_ADDED[1] * lam**3, self.MSS_ADDED[2] * lam**5])
+        self.M_RB = np.diag([self.mass, self.mass, self.Iz])
+        self.M_A = np.diag(self.A)
+        self.time_constants = np.array(self.MSS_TIME_CONSTANTS) * np.sqrt(lam)  # s
+        self.D = np.diag((self.M_RB + self.M_A).diagonal() / self.time_constants)
+        # stability: KB of pontoons + columns, BM of the four columns' waterplane
+        kb = (v_pontoons * self.pontoon_height / 2 + v_columns * (self.pontoon_height + self.column_height / 2)) \
+            / self.displacement
+        i_col = self.column_width**4 / 12.0
+        bm = 4 * (i_col + column_area * self.pontoon_y**2) / self.displacement
+        self.KG = kb + bm - self.GM                                           # m above the keel
+        self.zG = self.T - self.KG                                            # m, z down from the waterline
+        self.Dq = np.diag(self.quadratic_drag())
+
+    def quadratic_drag(self) -> np.ndarray:
+        """[X_q (N s^2/m^2), Y_q (N s^2/m^2), N_q (N m s^2)], positive, of the submerged members.
+
+        Surge and sway: 1/2 rho sum C_d A over the projected areas.  Yaw: a member element at distance
+        rho_e from the yaw axis moves at r rho_e, so its drag moment is 1/2 rho C_d dA rho_e^3 r|r|; for the
+        columns rho_e is the distance of their centres, for the pontoons the cross flow is integrated
+        along their length (int |x|^3 dx) and their end-on drag acts at the lever y_p.
+        """
+        q = 0.5 * self.rho
+        h_p, b_p, L_p, h_c, b_c = self.pontoon_height, self.pontoon_width, self.L, self.column_height, self.column_width
+        a_col = b_c * h_c                                                     # m^2, one column face
+        xq = q * (self.cd_pontoon_axial * 2 * b_p * h_p + self.cd_column * 4 * a_col)
+        yq = q * (self.cd_pontoon_cross * 2 * L_p * h_p + self.cd_column * 4 * a_col)
+        r_col = np.hypot(self.column_x, self.pontoon_y)
+        half = L_p / 2
+        pontoon_cross = self.cd_pontoon_cross * h_p * half**4 / 2             # int_{-l}^{l} |x|^3 dx = l^4 / 2
+        pontoon_axial = self.cd_pontoon_axial * b_p * h_p * self.pontoon_y**3
+        nq = q * (self.cd_column * 4 * a_col * r_col**3 + 2 * pontoon_cross + 2 * pontoon_axial)
+        return np.array([xq, yq, nq])
+
+    # --- forces and equations of motion ---------------------------------------------------------------
+    def coriolis_added(self, nu: np.ndarray) -> np.ndarray:
+        """C_A(nu) nu (N, 3) for the diagonal M_A: [-A22 v r, A11 u r, (A22 - A11) u v]."""
+        u, v, r = nu[:, 0], nu[:, 1], nu[:, 2]
+        a11, a22, _ = self.A
+        return np.stack([-a22 * v * r, a11 * u * r, (a22 - a11) * u * v], axis=-1)
+
+    def coriolis_rb(self, nu: np.ndarray) -> np.ndarray:
+        """C_RB(nu) nu (N, 3), CG on the z axis: [-m v r, m u r, 0]."""
+        u, v, r = nu[:, 0], nu[:, 1], nu[:, 2]
+        return np.stack([-self.mass * v * r, self.mass * u * r, 0.0 * u], axis=-1)
+
+    def damping(self, nu: np.ndarray) -> np.ndarray:
+        """D nu + D_q |nu| nu (N, 3): the dissipative part, opposing the motion."""
+        return nu @ self.D.T + (np.abs(nu) * nu) @ self.Dq.T
+
+    def hull_forces(self, nu: np.ndarray, nudot: np.ndarray) -> np.ndarray:
+        """tau_H = -M_A nu_dot - C_A(nu) nu - D nu - D_q |nu| nu (N, 3): X, Y (N), N (N m)."""
+        return -nudot @ self.M_A.T - self.coriolis_added(nu) - self.damping(nu)
+
+    def accelerations(self, nu: np.ndarray, tau_ext: np.ndarray | None = None) -> np.ndarray:
+        """nu_dot (N, 3) of the free rig: (M_RB + M_A) nu_dot = tau_H(nu, 0) - C_RB(nu) nu + tau_ext."""
+        nu = np.atleast_2d(np.asarray(nu, float))
+        rhs = self.hull_forces(nu, np.zeros_like(nu)) - self.coriolis_rb(nu)
+        if tau_ext is not None:
+            rhs = rhs + tau_ext
+        return rhs / (self.M_RB + self.M_A).diagonal()
+
+    # --- particulars and hull data for the environment ---------------------------------------------
+    def wind_blocks(self) -> list[dict]:
+        """Windage by building blocks (API RP 2SK / MODU Code method; assumptions, see README).
+
+        Heights are centroids above the waterline (m); ``x`` is the centroid of a lateral block (m).
+        No shielding is taken, so the aft columns and the leeward faces count in full.
+        """
+        gap, deck = self.air_gap, self.deck_depth
+        col = self.column_width * gap
+        top = gap + deck                                      # main deck above the waterline
+        blocks = []
+        for side in ("frontal", "lateral"):
+            if side == "lateral":
+                blocks += [{"name": f"columns above water, x = {x:+g} m", "area": round(2 * col, 2), "height": gap / 2,
+                            "shape": "hull", "side": side, "x": x} for x in (self.column_x, -self.column_x)]
+            else:
+                blocks.append({"name": "columns above water", "area": round(4 * col, 2), "height": gap / 2,
+                               "shape": "hull", "side": side})
+            length = self.B if side == "frontal" else self.deck_length
+            blocks += [
+                {"name": "deck box side", "area": round(length * deck, 2), "height": gap + deck / 2, "shape": "hull",
+                 "side": side, "x": 0.0},
+                {"name": "deck structures: living quarters, equipment, pipe racks (60 % of a 20 m high band)",
+                 "area": round(0.6 * 20.0 * length, 2), "height": top + 10.0, "shape": "clustered_deckhouses",
+                 "side": side, "x": 10.0},
+                {"name": "drill floor and substructure", "area": 20.0 * 10.0, "height": top + 5.0, "shape": "deckhouse",
+                 "side": side, "x": 0.0},
+                {"name": "derrick (60 % of one 12-4 m x 52 m face)", "area": round(0.6 * 0.5 * (12.0 + 4.0) * 52.0, 2),
+                 "height": top + 10.0 + 24.0, "shape": "derrick", "side": side, "x": 0.0},
+                {"name": "cranes and booms", "area": 150.0, "height": top + 15.0, "shape": "isolated_shapes",
+                 "side": side, "x": -20.0},
+            ]
+        for b in blocks:
+            b["height"] = round(float(b["height"]), 3)
+            if b["side"] == "frontal":
+                b.pop("x", None)
+        return blocks
+
+    def current_coefficients(self) -> dict:
+        """Drag-only current coefficients (Mahfouz eqs. 7-9 form, body frame, from 0-180 deg, mirrored):
+        X = 1/2 rho (B T) C_X V^2, Y = 1/2 rho A_L C_Y V^2, N = 0, from the same member drag as D_q."""
+        deg = np.arange(0.0, 181.0, 15.0)
+        c, s = np.round(np.cos(np.deg2rad(deg)), 12), np.round(np.sin(np.deg2rad(deg)), 12)   # exact 0 at 90, 180 deg
+        xq, yq, _ = self.quadratic_drag()
+        q = 0.5 * self.rho
+        cx = -xq / (q * self.B * self.T) * c * np.abs(c)
+        cy = -yq / (q * self.lateral_underwater_area) * s * np.abs(s)
+        clean = lambda a: [float(f"{x:.5g}") + 0.0 for x in a]  # noqa: E731  (+0.0: no "-0.0" in the file)
+        return {"direction_deg": [float(d) for d in deg], "CX": clean(cx), "CY": clean(cy), "CN": [0.0] * len(deg)}
+
+    @property
+    def lateral_underwater_area(self) -> float:
+        """m^2, submerged projection seen from the side: one pontoon (they overlap) and two columns."""
+        return self.L * self.pontoon_height + 2 * self.column_width * self.column_height
+
+    def vessel(self) -> dict:
+        """Particulars for ``vessel.json`` (full scale, SI), with the environment's hull data."""
+        blocks = self.wind_blocks()
+
+        def projected(side):
+            bs = [b for b in blocks if b["side"] == side]
+            area = sum(b["area"] for b in bs)
+            return area, sum(b["area"] * b["height"] for b in bs) / area, sum(b["area"] * b.get("x", 0.0) for b in bs) / area
+
+        a_f, z_f, _ = projected("frontal")
+        a_l, z_l, x_l = projected("lateral")
+        return {
+            "name": "GM4000-class semi-submersible drilling rig (COSL Pioneer particulars), 3 DOF",
+            "L": self.L, "B": self.B, "T": self.T, "displacement": round(self.displacement, 1),
+            "rho": self.rho, "g": self.g, "mass": round(self.mass, 1),
+            "Ix": round(self.Ix, 1), "Iz": round(self.Iz, 1),
+            "xG": 0.0, "zG": round(self.zG, 3), "GM": self.GM, "U0": self.U0, "scale": 1.0,
+            "prime": False, "forces_include_inertia": False,
+            "source": ("Synthetic low-speed captive campaign generated by datasets/generate.py (SemiSubmersible). "
+                       "L, B, T and the module depth are COSL Pioneer's (GM4000, 2010; Island Innovator is a GM4000 "
+                       "Enhanced); the pontoon/column geometry, drag coefficients, GM and windage are assumptions. "
+                       "Added mass, time constants and radii of gyration: Fossen's MSS rig (SIMrig.m, data_rig.m, MIT "
+                       f"licence) Froude-scaled by lambda = {self.lam:.5f} to this displacement. Quadratic drag "
+                       "from the submerged columns and pontoons. See datasets/README.md."),
+            "hull": {
+                "note": ("Everything here is an assumption for a GM4000-class rig (datasets/README.md): geometry "
+                         "within the class ranges of the notes, API RP 2SK / MODU Code building blocks for the wind, "
+                         "member drag for the current."),
+                "pontoons": {"count": 2, "length": self.L, "width": self.pontoon_width, "height": self.pontoon_height,
+                             "y": [-self.pontoon_y, self.pontoon_y]},
+                "columns": {"count": 4, "width": self.column_width, "corner_radius": self.column_corner_radius,
+                            "x": [-self.column_x, self.column_x], "y": [-self.pontoon_y, self.pontoon_y]},
+                "deck_box": {"length": self.deck_length, "width": self.B, "depth": self.deck_depth,
+                             "air_gap": round(self.air_gap, 3)},
+                "drag_coefficients": {"column": self.cd_column, "pontoon_axial": self.cd_pontoon_axial,
+                                      "pontoon_cross": self.cd_pontoon_cross},
+                "wind_blocks": blocks,
+                "frontal_wind_area": round(a_f, 2), "z_frontal_wind": round(z_f, 3),
+                "lateral_wind_area": round(a_l, 2), "z_lateral_wind": round(z_l, 3), "x_lateral_wind": round(x_l, 3),
+                "lateral_underwater_area": round(self.lateral_underwater_area, 2), "x_lateral_underwater": 0.0,
+                "Los": self.L, "x_Los": 0.0,
+                "current_coefficients": self.current_coefficients(),
+            },
+        }
+
+
+@dataclass(frozen=True)
+class RigRunSpec:
+    """One captive run of the rig.
+
+    test_type : DESIGN.md test type.
+    carriage : towing speed (m/s, >= 0); u = carriage cos(beta), v = -carriage sin(beta).
+    beta_deg : towing direction (deg): 0 ahead, 90 sideways (flow from port), 180 astern.
+    motion : None (steady tow), "surge", "sway" (x or y = a sin(w t) on top of the tow), "yaw"
+        (psi = psi_a sin(w t)) or "rotation" (constant yaw rate ``rate``).
+    amplitude : a (m) for surge and sway, psi_a (rad) for yaw.
+    period : of the harmonic motion (s); periods : number recorded.
+    rate : yaw rate of a rotation run (rad/s).
+    """
+
+    test_type: str
+    carriage: float = 0.0
+    beta_deg: float = 0.0
+    motion: str | None = None
+    amplitude: float = 0.0
+    period: float = 0.0
+    periods: float = 2.0
+    rate: float = 0.0
+    note: str = ""
+
+    @property
+    def omega(self) -> float:
+        return 2 * np.pi / self.period if self.period else 0.0
+
+    @property
+    def duration(self) -> float:
+        return self.periods * self.period if self.motion in ("surge", "sway", "yaw") else SEMISUB_STATIC_DURATION
+
+
+def semisub_test_matrix() -> list[RigRunSpec]:
+    """The rig's low-speed captive campaign: tows ahead, astern, sideways and oblique (0.1-1.5 m/s),
+    surge and sway oscillations at rest and at U0 (DP-like amplitudes, 60-200 s periods), yaw
+    oscillations and steady rotations at low carriage speeds (the format needs a moving carriage)."""
+    runs: list[RigRunSpec] = []
+    speeds = (0.1, 0.2, 0.3, 0.5, 0.75, 1.0, 1.25, 1.5)
+    runs += [RigRunSpec("resistance", U, note="tow ahead") for U in speeds]
+    runs += [RigRunSpec("static_drift", U, beta_deg=180.0, note="tow astern") for U in (0.5, 1.0)]
+    runs += [RigRunSpec("static_drift", U, beta_deg=90.0, note="tow sideways") for U in speeds]
+    runs += [RigRunSpec("static_drift", U, beta_deg=-90.0, note="tow sideways") for U in (0.5, 1.0)]
+    runs += [RigRunSpec("static_drift", U, beta_deg=b, note="oblique tow") for U in (0.5, 1.0) for b in (45.0, -45.0)]
+    runs += [RigRunSpec("other", 0.0, motion="surge", amplitude=a, period=T, note="surge oscillation at rest")
+             for a, T in ((5.0, 60.0), (10.0, 100.0), (15.0, 150.0))]
+    runs += [RigRunSpec("other", 1.0, motion="surge", amplitude=5.0, period=60.0, note="surge oscillation about 1 m/s")]
+    runs += [RigRunSpec("pure_sway", 0.0, motion="sway", amplitude=a, period=T, note="sway oscillation at rest")
+             for a, T in ((5.0, 60.0), (10.0, 60.0), (10.0, 100.0), (15.0, 150.0), (20.0, 200.0))]
+    runs += [RigRunSpec("pure_sway", 1.0, motion="sway", amplitude=a, period=T, note="sway oscillation at 1 m/s")
+             for a, T in ((5.0, 60.0), (10.0, 100.0))]
+    runs += [RigRunSpec("pure_yaw", U, motion="yaw", amplitude=np.deg2rad(psi), period=T, note=f"yaw oscillation at {U:g} m/s")
+             for U, psi, T in ((0.1, 5.0, 60.0), (0.1, 10.0, 100.0), (0.1, 15.0, 80.0), (0.5, 10.0, 80.0),
+                               (1.0, 5.0, 60.0), (1.0, 10.0, 100.0))]
+    runs += [RigRunSpec("rotating_arm", U, motion="rotation", rate=rate, note=f"steady rotation at {U:g} m/s")
+             for U, rate in ((0.1, 0.005), (0.1, 0.01), (0.1, 0.02), (0.1, -0.01), (1.0, 0.01), (1.0, 0.02))]
+    return runs
+
+
+def rig_kinematics(spec: RigRunSpec) -> ArrayDict:
+    """Noise-free kinematics of a rig run and their analytic derivatives: t (s), u, v (m/s), r (rad/s),
+    udot, vdot (m/s^2), rdot (rad/s^2).  Harmonic motions from t = 0, no start-up transient:
+    surge x = a sin(w t), u = u0 + a w cos(w t); sway v = v0 + a w cos(w t); yaw r = psi_a w cos(w t)."""
+    n_samples = int(np.floor(spec.duration * FS + 1e-9)) + 1
+    t = np.arange(n_samples) / FS
+    beta = np.deg2rad(spec.beta_deg)
+    one, zero = np.ones_like(t), np.zeros_like(t)
+    # cos(90 deg) and sin(180 deg) leave 1e-16 residues: a tow sideways has exactly u = 0, astern v = 0
+    cb, sb = np.round(np.cos(beta), 15) + 0.0, np.round(np.sin(beta), 15) + 0.0
+    k = dict(t=t, u=spec.carriage * cb * one + 0.0, v=-spec.carriage * sb * one + 0.0, r=zero.copy(),  # no "-0"
+             udot=zero.copy(), vdot=zero.copy(), rdot=zero.copy())
+    w, a = spec.omega, spec.amplitude
+    c, s = np.cos(w * t), np.sin(w * t)
+    if spec.motion == "surge":
+        k["u"] = k["u"] + a * w * c
+        k["udot"] = -a * w**2 * s
+    elif spec.motion == "sway":
+        k["v"] = k["v"] + a * w * c
+        k["vdot"] = -a * w**2 * s
+    elif spec.motion == "yaw":
+        k["r"] = a * w * c
+        k["rdot"] = -a * w**2 * s
+    elif spec.motion == "rotation":
+        k["r"] = spec.rate * one
+    elif spec.motion is not None:
+        raise ValueError(f"unknown motion {spec.motion!r}")
+    return k
+
+
+def _rig_run_U(spec: RigRunSpec, k: ArrayDict) -> float:
+    """The run's U (m/s): the carriage speed, or for an oscillation at rest the mean speed of its motion
+    (the format needs U > 0, and the reader checks U against the samples' speed)."""
+    if spec.carriage > 0:
+        return spec.carriage
+    return float(f"{np.mean(np.hypot(k['u'], k['v'])):.4g}")
+
+
+def semisub_campaign(seed: int = 1) -> tuple[dict, pd.DataFrame, pd.DataFrame, pd.DataFrame]:
+    """The rig's campaign: (vessel dict, runs, noisy time series, truth with the analytic accelerations).
+
+    Noise as for the ships (:func:`_add_noise`): forces 1 % of each DOF's spread over the campaign plus
+    5e-7 of 1/2 rho U0^2 L^2 (L^3); v and r 0.2 % of their largest value in the run.  u is the set motion
+    of the carriage and the PMM, without noise.  Stream ``default_rng([seed, 3])``.
+    """
+    rig = SemiSubmersible()
+    specs = semisub_test_matrix()
+    rng = np.random.default_rng([seed, 3])
+    frames, rows = [], []
+    for i, spec in enumerate(specs, start=1):
+        k = rig_kinematics(spec)
+        nu = np.column_stack([k["u"], k["v"], k["r"]])
+        nudot = np.column_stack([k["udot"], k["vdot"], k["rdot"]])
+        tau = rig.hull_forces(nu, nudot)
+        run_id = f"S{i:03d}"
+        df = pd.DataFrame({"run": run_id, "t": k["t"], "u": k["u"], "v": k["v"], "r": k["r"]})
+        for j, dof in enumerate(rig.dofs):
+            df[dof] = tau[:, j]
+        for col in ("udot", "vdot", "rdot"):
+            df[col] = k[col]
+        frames.append(df)
+        harmonic = spec.motion in ("surge", "sway", "yaw")
+        towed = spec.test_type == "static_drift" or spec.beta_deg != 0
+        note = spec.note
+        if spec.motion == "rotation":
+            note += f", r = {spec.rate:g} rad/s"
+        if spec.carriage == 0:
+            note += "; carriage at rest, U = mean speed of the motion"
+        rows.append(dict(run=run_id, test_type=spec.test_type, U=_rig_run_U(spec, k),
+                         beta_deg=spec.beta_deg if towed else np.nan,
+                         amplitude=spec.amplitude if harmonic else np.nan, omega=spec.omega if harmonic else np.nan,
+                         carriage_speed=spec.carriage, note=note))
+    truth = pd.concat(frames, ignore_index=True)
+    measured = _add_noise(truth.drop(columns=["udot", "vdot", "rdot"]), rig, rng, ["v", "r"])
+    return rig.vessel(), pd.DataFrame(rows), measured, truth
+
+
+# ------------------------------------------------------------------------------------------------
 # Self-check
 # ------------------------------------------------------------------------------------------------
 class SelfCheckError(AssertionError):
@@ -974,9 +1362,61 @@ def self_check(n_states: int = 200, seed: int = 12345, verbose: bool = True) -> 
     if worst > 1e-3:
         raise SelfCheckError(f"kinematics: analytic acceleration differs from d/dt by {worst:.2e}")
     res["kinematics d/dt (central differences)"] = worst
+    res.update(_semisub_self_check(rng, n_states))
     if verbose:
         for key, val in res.items():
             print(f"  self-check {key:42s} max rel. error {val:.2e}  OK")
+    return res
+
+
+def _semisub_self_check(rng: np.random.Generator, n_states: int) -> dict[str, float]:
+    """The rig's checks: C_A nu and C_RB nu against Kirchhoff's equations on the 6-DOF matrices, the
+    equations of motion against tau_H, the yaw drag's closed-form strip integral against quadrature,
+    and the analytic accelerations of the rig's harmonic runs against central differences."""
+    res = {}
+    rig = SemiSubmersible()
+    nu = np.column_stack([rng.uniform(-1.5, 1.5, n_states), rng.uniform(-1.5, 1.5, n_states),
+                          rng.uniform(-0.03, 0.03, n_states)])
+    idx = [0, 1, 5]
+    nu6 = np.zeros((n_states, 6))
+    nu6[:, idx] = nu
+    MA6 = np.diag([rig.A[0], rig.A[1], 0.0, 0.0, 0.0, rig.A[2]])
+    CA6 = _coriolis_kirchhoff(MA6, nu6)
+    res["rig C_A vs Kirchhoff"] = _check_identity("rig C_A nu from Kirchhoff's equations", rig.coriolis_added(nu),
+                                                  CA6[:, idx], np.abs(CA6).max())
+    M6 = _rigid_body_mass_6dof(rig.mass, np.array([0.0, 0.0, rig.zG]), np.diag([rig.Ix, rig.Ix + rig.Iz, rig.Iz]))
+    CRB6 = _coriolis_kirchhoff(M6, nu6)
+    res["rig C_RB vs Kirchhoff"] = _check_identity("rig C_RB nu from Kirchhoff's equations", rig.coriolis_rb(nu),
+                                                   CRB6[:, idx], np.abs(CRB6).max())
+    nudot = rig.accelerations(nu)
+    tau = rig.hull_forces(nu, nudot)
+    lhs = nudot @ rig.M_RB.T + rig.coriolis_rb(nu)
+    scale = np.abs(lhs) + np.abs(rig.damping(nu)) + np.abs(nudot @ rig.M_A.T) + np.abs(rig.coriolis_added(nu))
+    res["rig M_RB nudot + C_RB nu == tau_H"] = _check_identity("rig equations of motion", lhs, tau, scale)
+    # yaw drag by quadrature over the members (midpoint rule, 1 mm strips) against the closed form
+    half, n = rig.L / 2, 104500
+    x = (np.arange(n) + 0.5) / n * 2 * half - half
+    dx = 2 * half / n
+    pontoons = 2 * np.sum(rig.cd_pontoon_cross * rig.pontoon_height * np.abs(x) ** 3) * dx
+    pontoons += 2 * rig.cd_pontoon_axial * rig.pontoon_width * rig.pontoon_height * rig.pontoon_y**3
+    columns = 4 * rig.cd_column * rig.column_width * rig.column_height * np.hypot(rig.column_x, rig.pontoon_y) ** 3
+    res["rig yaw drag vs quadrature"] = _check_identity(
+        "rig N_q from a strip integral", np.array([0.5 * rig.rho * (pontoons + columns)]), rig.Dq[2:3, 2], rig.Dq[2:3, 2],
+        tol=1e-8)
+    worst = 0.0
+    for spec in (RigRunSpec("other", 0.0, motion="surge", amplitude=10.0, period=60.0),
+                 RigRunSpec("pure_sway", 1.0, motion="sway", amplitude=10.0, period=60.0),
+                 RigRunSpec("pure_yaw", 0.1, motion="yaw", amplitude=0.2, period=60.0)):
+        k = rig_kinematics(spec)
+        for xname in ("u", "v", "r"):
+            fd = np.gradient(k[xname], k["t"])[1:-1]
+            amp = np.abs(k[xname + "dot"]).max()
+            # a steady signal (no analytic acceleration): its difference quotient must be rounding error,
+            # scored against 1e-3 m/s^2 (rad/s^2), the scale of the rig's harmonic accelerations
+            worst = max(worst, np.max(np.abs(fd - k[xname + "dot"][1:-1])) / amp if amp > 0 else np.max(np.abs(fd)) * 1e3)
+    if worst > 1e-3:
+        raise SelfCheckError(f"rig kinematics: analytic acceleration differs from d/dt by {worst:.2e}")
+    res["rig kinematics d/dt (central differences)"] = worst
     return res
 
 
@@ -984,10 +1424,11 @@ def self_check(n_states: int = 200, seed: int = 12345, verbose: bool = True) -> 
 # Command line
 # ------------------------------------------------------------------------------------------------
 def main(argv: list[str] | None = None) -> int:
-    """Run the self-check, generate both campaigns and the free-running trials, write them under ``--out``."""
+    """Run the self-check, generate the campaigns and the free-running trials, write them under ``--out``."""
     parser = argparse.ArgumentParser(
-        description="Generate the synthetic PMM campaigns container_son_nomoto and mariner, and the container's "
-                    "free-running trials container_free_running.",
+        description="Generate the synthetic PMM campaigns container_son_nomoto and mariner, the container's "
+                    "free-running trials container_free_running and the semi-submersible's low-speed campaign "
+                    "semisub_rig.",
         epilog="example: python datasets/generate.py --out datasets --seed 1")
     parser.add_argument("--out", type=Path, default=Path(__file__).resolve().parent,
                         help="output folder (default: the folder holding this script)")
@@ -1011,6 +1452,11 @@ def main(argv: list[str] | None = None) -> int:
     size = (args.out / FREE_RUNNING_NAME / "timeseries.csv").stat().st_size
     print(f"{FREE_RUNNING_NAME}: {len(runs)} free-running trials, {len(ts)} samples, timeseries.csv {size / 1e6:.2f} MB "
           f"-> {args.out / FREE_RUNNING_NAME}")
+    vessel, runs, ts, _ = semisub_campaign(seed=args.seed)
+    write_campaign(args.out, SEMISUB_NAME, vessel, runs, ts)
+    size = (args.out / SEMISUB_NAME / "timeseries.csv").stat().st_size
+    print(f"{SEMISUB_NAME}: {len(runs)} runs, {len(ts)} samples, timeseries.csv {size / 1e6:.2f} MB "
+          f"-> {args.out / SEMISUB_NAME}")
     return 0
 
 

@@ -9,7 +9,21 @@ import math
 
 from shipid.errors import PipelineError
 
-__all__ = ["fail", "number", "numbers", "choice", "boolean", "text", "integer"]
+__all__ = ["fail", "number", "numbers", "choice", "boolean", "text", "integer", "load_toml"]
+
+
+def load_toml(path) -> dict:
+    """A pipeline or scenario TOML file as a dict; a missing or malformed file is a PipelineError."""
+    import tomllib
+    from pathlib import Path
+
+    path = Path(path)
+    if not path.is_file():
+        raise PipelineError("no such file", file=path, expected="a pipeline TOML file")
+    try:
+        return tomllib.loads(path.read_text(encoding="utf-8"))
+    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
+        raise PipelineError(f"not valid TOML: {exc}", file=path, expected="a TOML pipeline definition") from None
 
 
 def fail(key, message, expected, file=None):

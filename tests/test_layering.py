@@ -45,7 +45,7 @@ def test_lower_layers_do_not_import_higher_ones():
             target = module.split(".")[1]
             target_layer = LAYERS.get(target)
             # the capability pipeline's orchestration (pipeline.py, cli.py) writes its report section
-            ui = name in ("capability", "dp") and path.name in ("pipeline.py", "cli.py") and target == "report"
+            ui = name in ("capability", "dp", "mooring") and path.name in ("pipeline.py", "cli.py") and target == "report"
             if target_layer is not None and target_layer > layer and not ui:
                 problems.append(f"{path.relative_to(ROOT)} imports {module}")
     assert not problems, problems

@@ -5,7 +5,8 @@ from pathlib import Path
 
 from shipid.cli.common import RAW
 
-HELP = """Run the whole loop on the bundled sample campaigns: fit both models to each campaign, export
+HELP = """Run the whole loop on the bundled sample campaigns: fit the models to each campaign (both kinds
+to the ships; to the semi-submersible rig the lagrangian model with its low-speed drag fitted), export
 the vessel files to models/ (a file that would change only in its provenance date is left as it is,
 so a rerun leaves models/ untouched), compare the models on held-out runs (report.html), and run
 the bundled pipelines when they are installed.
@@ -14,7 +15,12 @@ example:
   shipid demo --datasets datasets --models-dir models -o out/demo
 """
 
-CAMPAIGNS = ("container_son_nomoto", "mariner")
+CAMPAIGNS = ("container_son_nomoto", "mariner", "semisub_rig")
+
+#: campaigns run at station-keeping speeds (0-1.5 m/s): the lagrangian model fits its low-speed drag and
+#: the decay of it (estimator nonlinear, as `shipid fit --estimator nonlinear`); the Abkowitz expansion
+#: about U0 is singular at rest and is not fitted
+LOW_SPEED_CAMPAIGNS = ("semisub_rig",)
 
 
 def register(sub):
@@ -31,7 +37,6 @@ def run(args) -> int:
     from shipid.identify import fit_model
     from shipid.identify.harmonic import harmonic_derivatives, summarise_harmonic
     from shipid.identify.validate import compare_models
-    from shipid.models import model_for_campaign
     from shipid.report.compare import write_comparison_report
 
     datasets, models_dir, out = Path(args.datasets), Path(args.models_dir), Path(args.output)
@@ -42,9 +47,9 @@ def run(args) -> int:
             continue
         campaign = read_campaign(folder)
         print(campaign.describe())
-        models = {kind: model_for_campaign(kind, campaign) for kind in ("lagrangian", "abkowitz")}
-        for kind, model in models.items():
-            result = fit_model(campaign, model)
+        fits = {}
+        for kind, (model, estimator) in _exported_models(name, campaign).items():
+            result = fits[kind] = fit_model(campaign, model, estimator)
             target = models_dir / f"{name}_{kind}.vessel.json"
             # an unchanged fit keeps the file as it is (its date too): a rerun leaves models/ clean
             wrote = result.to_vessel().save_if_changed(target)
@@ -54,6 +59,7 @@ def run(args) -> int:
             if auto:
                 print(f"    {', '.join(auto['links'])} linked to the u² terms by momentum theory (the campaign's rudder "
                       "runs are at one propeller loading): see the fit's warnings")
+        models = _compared_models(name, campaign, fits)
         comparison = compare_models(campaign, models, folds=5)
         harmonic = harmonic_derivatives(campaign)
         path = write_comparison_report(comparison, out / name, harmonic, summarise_harmonic(harmonic))
@@ -80,12 +86,38 @@ def run(args) -> int:
     return 0
 
 
+def _exported_models(name: str, campaign) -> dict:
+    """kind -> (model, estimator) fitted to the campaign and written to models/NAME_KIND.vessel.json."""
+    from shipid.identify import OLS, NonlinearLS
+    from shipid.models import model_for_campaign
+
+    if name in LOW_SPEED_CAMPAIGNS:
+        return {"lagrangian": (model_for_campaign("lagrangian", campaign, low_speed="fit"), NonlinearLS())}
+    return {kind: (model_for_campaign(kind, campaign), OLS()) for kind in ("lagrangian", "abkowitz")}
+
+
+def _compared_models(name: str, campaign, fits: dict) -> dict:
+    """name -> model compared on held-out runs (each fold refitted by OLS).
+
+    A low-speed campaign's lagrangian model keeps the decay constant its full fit found (one scalar:
+    refitting it in every fold would multiply the comparison's time by ~30 and move nothing) and is set
+    against the same model with the default low-speed drag, matched at 0.1·U0 as for a ship's campaign.
+    """
+    from shipid.models import model_for_campaign
+
+    models = {kind: fit.model for kind, fit in fits.items()}
+    if name in LOW_SPEED_CAMPAIGNS:
+        models["lagrangian_matched"] = model_for_campaign("lagrangian", campaign)
+    return models
+
+
 def _write_index(out: Path, reports: list) -> Path:
     """out/index.html: one page linking every report of the demo."""
     from shipid.report.html import HtmlReport
 
     page = HtmlReport("shipid demo — reports")
-    page.text("The whole loop on the bundled campaigns: identification (both models, compared on held-out runs) "
+    page.text("The whole loop on the bundled campaigns: identification (the ships: both models; the semi-submersible "
+              "rig: its low-speed lagrangian model against the default low-speed drag; compared on held-out runs), "
               "the DP capability of the identified container ship, and its time-domain DP simulation "
               "(3 h of station keeping, decay tests, a heading sweep).")
     items = "".join(f'<li><a href="{p.relative_to(out).as_posix()}">{p.parent.relative_to(out).as_posix()}</a></li>' for p in reports)

@@ -9,7 +9,7 @@ from shipid.errors import FitError, InputError, ModelSpecError
 EXIT_USAGE = 2
 
 _COMMANDS = ("shipid.cli.fit", "shipid.cli.predict", "shipid.cli.compare", "shipid.cli.run", "shipid.cli.demo")
-_OPTIONAL_COMMANDS = ("shipid.capability.cli", "shipid.cli.manoeuvre", "shipid.dp.cli")
+_OPTIONAL_COMMANDS = ("shipid.capability.cli", "shipid.cli.manoeuvre", "shipid.dp.cli", "shipid.mooring.cli")
 
 
 class _Parser(argparse.ArgumentParser):

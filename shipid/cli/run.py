@@ -35,20 +35,19 @@ def study_runners() -> dict:
         runners["dp"] = run_dp
     except ImportError:
         pass
+    try:
+        from shipid.mooring.pipeline import run_pipeline as run_mooring
+
+        runners["mooring"] = run_mooring
+    except ImportError:
+        pass
     return runners
 
 
 def load_pipeline(path):
-    import tomllib
+    from shipid.validation import load_toml
 
-    from shipid.errors import PipelineError
-
-    if not path.is_file():
-        raise PipelineError("no such file", file=path, expected="a pipeline TOML file")
-    try:
-        return tomllib.loads(path.read_text(encoding="utf-8"))
-    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
-        raise PipelineError(f"not valid TOML: {exc}", file=path, expected="a TOML pipeline definition") from None
+    return load_toml(path)
 
 
 def run(args) -> int:

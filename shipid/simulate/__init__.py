@@ -13,7 +13,7 @@
 The DP simulator (:mod:`shipid.dp`) and the mooring study are the other users; they live beside
 the manoeuvres and never import them.
 """
-from shipid.simulate.engine import HDF5Sink, MemorySink, SteppedSystem
+from shipid.simulate.engine import Decimated, HDF5Sink, MemorySink, SteppedSystem
 from shipid.simulate.integrators import INTEGRATORS, euler_step, integrate_adaptive, rk4_step
 from shipid.simulate.plant import LinearPlant, Plant, added_mass_matrix_of, current_velocity_earth
 from shipid.simulate.result import SimulationResult, read_result_hdf5
@@ -26,7 +26,7 @@ from shipid.simulate.replay import ReplayResult, free_running_runs, replay
 __all__ = [
     "Plant", "LinearPlant", "added_mass_matrix_of", "current_velocity_earth",
     "rk4_step", "euler_step", "integrate_adaptive", "INTEGRATORS",
-    "SteppedSystem", "MemorySink", "HDF5Sink",
+    "SteppedSystem", "MemorySink", "HDF5Sink", "Decimated",
     "SimulationResult", "read_result_hdf5",
     "zigzag", "zigzag_of", "turning_circle", "turning_circle_of", "vessel_accelerations", "ManoeuvreResult",
     "ManoeuvreSimulator", "imo_criteria", "Propulsion", "approach_propulsion", "replay", "free_running_runs", "ReplayResult",

@@ -31,7 +31,7 @@ import numpy as np
 from shipid.atomic import plain as _plain
 from shipid.simulate.result import SimulationResult
 
-__all__ = ["SteppedSystem", "MemorySink", "HDF5Sink", "compiled_function", "COMPILE_AFTER_STEPS"]
+__all__ = ["SteppedSystem", "MemorySink", "HDF5Sink", "Decimated", "compiled_function", "COMPILE_AFTER_STEPS"]
 
 COMPILE_AFTER_STEPS = 50_000     # below this a compile (~2 s with -O1) does not pay for itself
 _CFLAGS = ("-O1", "-shared", "-fPIC")
@@ -206,6 +206,25 @@ class _Chunk:
         self.p[:] = p
         self.evaluate()
         return self.ys.T.copy(), self.xs[-1].copy()
+
+
+class Decimated:
+    """Passes to ``sink`` only the samples on a grid of ``interval`` s (e.g. a 1 Hz logger on a 20 Hz
+    loop): the samples whose time is a whole multiple of the interval, whatever the chunking."""
+
+    def __init__(self, sink, interval: float):
+        self.sink = sink
+        self.interval = float(interval)
+
+    def write(self, t, y):
+        t = np.asarray(t, float)
+        k = np.round(t / self.interval)
+        keep = np.abs(t - k * self.interval) < 1e-6 * max(self.interval, 1.0)
+        if keep.any():
+            self.sink.write(t[keep], y[:, keep])
+
+    def __getattr__(self, name):
+        return getattr(self.sink, name)
 
 
 class MemorySink:
