@@ -69,9 +69,13 @@ class Study:
         wind = WIND_MODELS[opts["wind_model"]].from_hull(hull)
         drift = PaperWaveDrift.from_hull(hull, g=float(self.vessel.particulars.g or 9.81))
         r2 = opts["drift_reflection"]
+        thrusters = thruster_layout = None
         if opts["thruster"] != "perfect":
-            raise PipelineError("only the paper's perfect azimuth is implemented for the study", file=source,
-                                column="thruster", expected="'perfect' (a thruster file for AHP-K is not supported yet)")
+            from shipid.thrusters import load_thrusters
+            from shipid.thrusters.timedomain import ThrusterSystem
+
+            thruster_layout = load_thrusters(base / opts["thruster"])
+            thrusters = ThrusterSystem.from_layout(thruster_layout, rho=float(self.vessel.particulars.rho))
         self.cost = CostModel(power_law=opts["power_law"], efficiency=opts["efficiency"],
                               energy_density=opts["energy_density"] * 1e6, price=opts["price"],
                               co2_per_t=opts["co2_per_t"], nox_kg_per_t=opts["nox_kg_per_t"])
@@ -79,7 +83,8 @@ class Study:
                                     disengage_offset=opts["disengage_offset"], gain_ramp=opts["gain_ramp"],
                                     thrust_max=opts["thruster_units"] * self.cost.bollard_thrust,
                                     watch_circle=opts["watch_circle"])
-        self.loop = AhpkLoop(self.plant, self.lines, wind.unit, lambda th: r2 * drift.unit(th), self.cost, self.options)
+        self.loop = AhpkLoop(self.plant, self.lines, wind.unit, lambda th: r2 * drift.unit(th), self.cost, self.options,
+                             thrusters=thrusters, layout=thruster_layout)
         scale = opts["duration_scale"]
         cases = tuple(WeatherCase(hs=c["hs"], wind=c["wind"], duration=c["duration"] * scale, tp=c["tp"],
                                   wind_dir_deg=c["wind_dir"], wave_dir_deg=c["wave_dir"], gamma=c["gamma"], label=c["label"])

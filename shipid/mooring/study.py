@@ -60,17 +60,26 @@ class AhpkLoop:
     wind_unit, drift_unit : θ_rel -> [X, Y, N] per (m/s)² and per m² of Hs²; cost : :class:`CostModel`."""
 
     def __init__(self, plant, lines: MooringLines, wind_unit, drift_unit, cost: CostModel, options: StudyOptions,
-                 winch_gains=None, compile: str = "auto"):
+                 winch_gains=None, compile: str = "auto", thrusters=None, layout=None):
+        """``thrusters`` (a :class:`shipid.thrusters.timedomain.ThrusterSystem`, with its ``layout``): the
+        rig's real thrusters instead of the perfect azimuth — allocation, rate limits, losses, and a
+        heading PID (the perfect azimuth has no moment); their shaft power feeds the cost model."""
         import casadi as ca
 
         if getattr(plant, "ndof", 3) != 3:
             raise ValueError("the AHP-K study needs a 3-DOF rig (surge, sway, yaw)")
         self.plant, self.lines, self.cost, self.options = plant, lines, cost, options
+        self.thrusters = thrusters
         M = plant.horizontal_mass
         mass = 0.5 * float(M[0, 0] + M[1, 1])
         self.winch_gains = winch_gains or default_winch_gains(lines, mass=mass)
-        self.dp_gains = rule_of_thumb_gains(np.array([mass, mass, float(M[2, 2])]),
-                                            np.array([options.thrust_max, options.thrust_max, 1.0]),
+        f_max = np.array([options.thrust_max, options.thrust_max, 1.0])
+        if thrusters is not None:
+            from shipid.thrusters.capacity import max_force_per_dof
+
+            f_max = max_force_per_dof(layout)
+            options.thrust_max = float(min(f_max[0], f_max[1]))
+        self.dp_gains = rule_of_thumb_gains(np.array([mass, mass, float(M[2, 2])]), f_max,
                                             excursion=options.watch_circle, stiffness_fraction=options.dp_stiffness_fraction,
                                             damping_fraction=options.dp_damping_fraction, integral=True)
         self.wind = DirectionalTable(wind_unit, 2.0, "rig_wind")
@@ -79,7 +88,9 @@ class AhpkLoop:
         self.n = n
         self.state_names = (tuple(plant.state_names) + tuple(f"L_{i}" for i in range(n))
                             + tuple(f"Ldot_{i}" for i in range(n)) + ("wint_n", "wint_e", "dpint_n", "dpint_e",
-                                                                        "engaged", "gain"))
+                                                                        "engaged", "gain")
+                            + (tuple(f"thr_{i}" for i in range(thrusters.state_size)) + ("dpint_psi",)
+                               if thrusters is not None else ()))
         z = ca.SX.sym("z", len(self.state_names))
         w = ca.SX.sym("w", len(INPUT_NAMES))
         p = ca.SX.sym("p", len(PARAM_NAMES))
@@ -134,12 +145,36 @@ class AhpkLoop:
         mag = ca.sqrt(force[0] ** 2 + force[1] ** 2)
         cap = ca.fmin(1.0, opts.thrust_max / ca.fmax(mag, 1e-9))
         f_thr = factor * cap * force                               # earth frame, N
-        thrust = ca.sqrt(f_thr[0] ** 2 + f_thr[1] ** 2)
         X_thr, Y_thr = c * f_thr[0] + s * f_thr[1], -s * f_thr[0] + c * f_thr[1]
+        N_thr, extra_next = 0.0, []
+        if self.thrusters is None:
+            thrust = ca.sqrt(f_thr[0] ** 2 + f_thr[1] ** 2)
+            power = self.cost.power(thrust)
+            active = thrust > ACTIVE_THRUST * opts.thrust_max
+        else:
+            # the real thrusters: the demand (with a heading PID) allocated, rate-limited, with their losses
+            thr = self.thrusters
+            xt = z[12 + 2 * n:12 + 2 * n + thr.state_size]
+            ipsi_int = z[12 + 2 * n + thr.state_size]
+            psi_err = ca.atan2(ca.sin(eta[2]), ca.cos(eta[2]))
+            ipsi_next = ca.if_else(factor > 0.0, ipsi_int + psi_err * dt, 0.0)
+            n_req = factor * (-g.P[2] * psi_err - g.D[2] * nu[2] - g.I[2] * ipsi_next)
+            a_cmd, t_cmd, _ = thr.allocate(ca.vertcat(X_thr, Y_thr, n_req), frozenset(), xt)
+            xt_next = thr.actuate(xt, a_cmd, t_cmd, ca.DM.ones(thr.n), dt)
+            u_c = p[0] * c + p[1] * s
+            v_c = -p[0] * s + p[1] * c
+            tau_t, t_eff, p_shaft = thr.forces(xt_next, ca.vertcat(nu[0] - u_c, nu[1] - v_c, nu[2]), ca.DM.ones(thr.n))
+            X_thr, Y_thr, N_thr = tau_t[0], tau_t[1], tau_t[2]
+            thrust = ca.sqrt(X_thr**2 + Y_thr**2)
+            power = ca.sum1(p_shaft)
+            rated = ca.DM([r[0] for r in thr.rated])
+            active = ca.mmax(ca.fabs(t_eff) / rated) > ACTIVE_THRUST
+            extra_next = [xt_next, ipsi_next]
         # environment: wind at the relative direction of the moment, the two seas' slowly varying drift
         tau_wind = w[0] ** 2 * self.wind.casadi(w[1] - eta[2])
         tau_drift = w[2] * self.drift.casadi(w[3] - eta[2]) + w[4] * self.drift.casadi(w[5] - eta[2])
-        ext = ca.vertcat(X_thr + tau_wind[0] + tau_drift[0], Y_thr + tau_wind[1] + tau_drift[1], tau_wind[2] + tau_drift[2])
+        ext = ca.vertcat(X_thr + tau_wind[0] + tau_drift[0], Y_thr + tau_wind[1] + tau_drift[1],
+                         N_thr + tau_wind[2] + tau_drift[2])
         L_mid = 0.5 * (L + wst_next[:n])
         f = plant.function()
 
@@ -148,12 +183,12 @@ class AhpkLoop:
             return f(xx, ca.vertcat(uu[0] + tau[0], uu[1] + tau[1], 0.0, uu[2] + tau[2], 0.0, 0.0), pp)
 
         xp_next = rk4_step(rhs, xp, ext, p[0:2], dt)
-        z_next = ca.vertcat(xp_next, wst_next, wint_next, dpint_next, engaged_next, gain_next)
+        z_next = ca.vertcat(xp_next, wst_next, wint_next, dpint_next, engaged_next, gain_next, *extra_next)
         outputs = [("x", eta[0], "m"), ("y", eta[1], "m"), ("psi", eta[2], "rad"), ("R", offset, "m"),
                    ("thrust", thrust, "N"), ("thrust_dir", ca.atan2(f_thr[1], f_thr[0]), "rad"),
-                   ("power", self.cost.power(thrust), "W"),
+                   ("power", power, "W"),
                    # "active" as a cost or a noise source: delivering more than 1 % of its maximum thrust
-                   ("thruster_on", ca.if_else(thrust > ACTIVE_THRUST * opts.thrust_max, 1.0, 0.0), "-"),
+                   ("thruster_on", ca.if_else(active, 1.0, 0.0), "-"),
                    ("engaged", engaged_next, "-"), ("gain", factor, "-"), ("T_max_line", ca.mmax(T), "N"),
                    ("X_wind", tau_wind[0], "N"), ("Y_wind", tau_wind[1], "N"), ("X_drift", tau_drift[0], "N"),
                    ("Y_drift", tau_drift[1], "N")]
@@ -168,7 +203,8 @@ class AhpkLoop:
         eta0 = np.asarray(eta0, float)
         L = self.lines.initial_lengths(eta0)
         xp = self.plant.state(x=eta0[0], y=eta0[1], psi=eta0[2])
-        return np.concatenate([xp, winch_state(L), np.zeros(4), [0.0, 0.0]])
+        extra = [] if self.thrusters is None else [self.thrusters.initial_state(), [0.0]]
+        return np.concatenate([xp, winch_state(L), np.zeros(4), [0.0, 0.0], *extra])
 
     def params(self, mode: str, current_earth, setpoint=(0.0, 0.0)) -> np.ndarray:
         winch, thruster = MODE_PARAMS[mode]

@@ -103,3 +103,18 @@ def test_cli_writes_table3_and_refuses_a_bad_file(tmp_path, capsys):
     bad.write_text(SCENARIO.read_text().replace("watch_circle = 14.0", "watch_circle = -14.0"))
     assert main(["mooring", str(bad), "-o", str(tmp_path / "never")]) == 2
     assert "watch_circle" in capsys.readouterr().err and not (tmp_path / "never").exists()
+
+
+def test_a_full_thruster_file_replaces_the_perfect_azimuth():
+    """Six rate-limited azimuths with their losses and a heading PID: AHP-K still burns less than DP, both
+    keep the rig in the watch circle, and the heading is held."""
+    study = build_study(_config(duration_scale=0.08, transition=120.0, thruster="semisub_rig_thrusters.toml",
+                                modes=["ahpk", "dp"]),
+                        SCENARIO.parent)
+    rows = {}
+    for mode in ("ahpk", "dp"):
+        log, _ = study.run(mode)
+        rows[mode] = table3_row(study, log)[0]
+        assert np.abs(np.degrees(log["psi"])).max() < 5.0
+    assert rows["ahpk"]["mdo_t"] < rows["dp"]["mdo_t"]
+    assert max(r["max_offset_m"] for r in rows.values()) < study.options.watch_circle
