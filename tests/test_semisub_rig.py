@@ -8,27 +8,18 @@ decays and a moored offset decay) integrated with the vessel file and with the g
 """
 from __future__ import annotations
 
-import functools
-import importlib.util
-import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
 
+from manoeuvre_helpers import generator  # the dataset generator, loaded once
+
 ROOT = Path(__file__).resolve().parents[1]
-GENERATOR = ROOT / "datasets" / "generate.py"
 CAMPAIGN = ROOT / "datasets" / "semisub_rig"
 BUNDLED = ROOT / "models" / "semisub_rig_lagrangian.vessel.json"
 
 
-@functools.lru_cache(maxsize=1)
-def generator():
-    spec = importlib.util.spec_from_file_location("shipid_dataset_generator", GENERATOR)
-    module = importlib.util.module_from_spec(spec)
-    sys.modules[spec.name] = module  # its dataclasses look themselves up there
-    spec.loader.exec_module(module)
-    return module
 
 
 @pytest.fixture(scope="module")
