@@ -5,6 +5,21 @@ A vessel file holds the particulars, the model (kind, DOFs, options, term list),
 It is plain JSON — no pickle, no code.  Floats are written with Python's shortest round-trip repr, so
 loading a saved model and evaluating it gives bit-for-bit the forces of the model that was saved.
 
+**Particulars only** (``"model": null``): the same schema with the particulars (and optional hull data)
+and no model — what a new design has before any model test, enough for DNV-ST-0111 Level 1.  Required:
+``name``, ``L``, ``B``, ``T`` (m), ``displacement`` (m³); optional ``rho`` (kg/m³, default 1025), ``g``
+(m/s², 9.81), ``mass`` (kg, default ρ·∇), ``U0``, ``Ix``, ``Iz``, ``xG``, ``zG``, ``GM``, ``scale``,
+``source`` and ``hull`` (the load formulas' hull data, see :mod:`shipid.environment.hull`)::
+
+    {"schema": "shipid.vessel/1", "model": null, "coefficients": {},
+     "particulars": {"name": "PSV 80", "L": 80.0, "B": 18.0, "T": 6.0, "displacement": 6200.0,
+                     "hull": {"frontal_wind_area": 300.0, "lateral_wind_area": 900.0}},
+     "provenance": {"created_by": "shipid vessel new", "shipid_version": "...", "date": "..."}}
+
+``shipid vessel new`` writes one; :func:`load_vessel` reads it into a :class:`Vessel` whose
+``has_model`` is False and whose model-dependent methods (forces, casadi export, derivatives) raise
+:class:`NoModelError`, a typed error naming the file and the reason.
+
 An optional ``"propeller"`` section holds an identified thrust model (:class:`PropellerModel`): the
 thrust coefficient K_T as a polynomial in the apparent advance ratio J_s = u/(n D), so that a
 simulation can hold the propeller's rate n and let the thrust follow the speed.  Files without it
@@ -24,10 +39,20 @@ from shipid.errors import VesselFileError
 from shipid.models import model_from_spec
 from shipid.models.base import Kinematics, SymbolicKinematics
 
-__all__ = ["Vessel", "PropellerModel", "load_vessel", "SCHEMA", "Particulars"]
+__all__ = ["Vessel", "PropellerModel", "load_vessel", "particulars_vessel", "NoModelError", "SCHEMA", "Particulars",
+           "PARTICULARS_ONLY_KEYS"]
 
 SCHEMA = "shipid.vessel/1"
 _KNOWN_SCHEMAS = (SCHEMA, "shipid.vessel/0")
+# the particulars-only form: required and optional particulars, allowed top-level keys
+_REQUIRED_ONLY = ("L", "B", "T", "displacement")
+_OPTIONAL_ONLY = ("rho", "g", "mass", "Ix", "Iz", "xG", "zG", "GM", "U0")
+PARTICULARS_ONLY_KEYS = ("name", *_REQUIRED_ONLY, *_OPTIONAL_ONLY, "scale", "source", "hull")
+_TOP_ONLY = ("schema", "particulars", "model", "coefficients", "provenance", "note")
+
+
+class NoModelError(VesselFileError):
+    """The vessel file holds particulars only (``"model": null``): the operation needs an identified model."""
 
 
 @dataclasses.dataclass
@@ -151,25 +176,43 @@ class Vessel:
     provenance: dict
     fit: dict = dataclasses.field(default_factory=dict)
     propeller: PropellerModel | None = None
+    source: str | None = None            # the file it was read from (for messages), None when built in memory
 
     @property
     def name(self) -> str:
         return self.particulars.name
 
     @property
+    def has_model(self) -> bool:
+        """False for a particulars-only file (``"model": null``)."""
+        return self.model is not None
+
+    def require_model(self, purpose: str = "this operation") -> None:
+        """Raise :class:`NoModelError` (naming the file and ``purpose``) when there is no identified model."""
+        if self.model is None:
+            raise NoModelError(f"the vessel file holds particulars only (\"model\": null, no identified model); "
+                               f"{purpose} needs one", file=self.source, column="model",
+                               expected="a vessel file with a fitted model (shipid fit CAMPAIGN -o NAME.vessel.json)")
+
+    @property
     def model_kind(self) -> str:
+        self.require_model("the model kind")
         return self.model.kind
 
     @property
     def dofs(self) -> tuple:
+        self.require_model("the model's degrees of freedom")
         return tuple(self.model.dofs)
 
     @property
     def valid_at_low_speed(self) -> bool:
+        if self.model is None:
+            return False
         return bool(self.envelope.get("valid_at_low_speed", self.model.valid_at_low_speed))
 
     @property
     def values(self) -> np.ndarray:
+        self.require_model("the coefficient values")
         return np.array([self.coefficients[n]["value"] for n in self.model.names], dtype=float)
 
     # --- construction ----------------------------------------------------------------------------
@@ -207,6 +250,7 @@ class Vessel:
         phi (rad), delta (rad), thrust (N) broadcast against ``nu[..., 0]``; ``nudot`` (..., 4) defaults
         to zero.  K is zero for a 3-DOF model.
         """
+        self.require_model("hydrodynamic forces")
         nu = np.asarray(nu, dtype=float)
         if nu.shape[-1] != 4:
             raise ValueError(f"nu must have 4 components [u, v, p, r] in its last axis, got shape {nu.shape}")
@@ -228,11 +272,13 @@ class Vessel:
         return out.reshape(shape + (4,))
 
     def forces_of_campaign(self, campaign) -> dict:
+        self.require_model("forces of a campaign")
         return self.model.forces(self.values, Kinematics.from_campaign(campaign), self.particulars)
 
     def linear_derivatives(self, U: float | None = None, prime: bool = True) -> dict:
         """Linear derivatives about straight running at speed U (default U0), by central differences
         of the model: Yv, Yr, Nv, Nr, Yvdot, ... (prime when ``prime``)."""
+        self.require_model("linear derivatives")
         U = self.particulars.U0 if U is None else float(U)
         L, rho = self.particulars.L, self.particulars.rho
         base = np.array([U, 0.0, 0.0, 0.0])
@@ -268,6 +314,7 @@ class Vessel:
         (the same sums as :meth:`forces`), for optimal control and code generation."""
         import casadi as ca
 
+        self.require_model("the casadi export")
         nu = ca.SX.sym("nu", 4)
         nudot = ca.SX.sym("nudot", 4)
         phi, delta, thrust = ca.SX.sym("phi"), ca.SX.sym("delta"), ca.SX.sym("thrust")
@@ -281,6 +328,12 @@ class Vessel:
 
     # --- file ------------------------------------------------------------------------------------
     def to_dict(self) -> dict:
+        if self.model is None:
+            parts = {k: v for k, v in _plain(self.particulars.to_dict()).items() if v is not None}
+            if not parts.get("hull"):
+                parts.pop("hull", None)
+            return {"schema": SCHEMA, "particulars": parts, "model": None, "coefficients": {},
+                    "provenance": _plain(self.provenance)}
         out = {
             "schema": SCHEMA,
             "particulars": _plain(self.particulars.to_dict()),
@@ -343,6 +396,8 @@ def vessel_from_dict(data, source="<dict>") -> Vessel:
     if schema not in _KNOWN_SCHEMAS:
         fail(f"unknown schema {schema!r}", column="schema", expected=f"one of {', '.join(_KNOWN_SCHEMAS)}")
     data = _upgrade(data)
+    if "model" in data and data["model"] is None:
+        return _particulars_only(data, source)
     for key in ("particulars", "model", "coefficients"):
         if not isinstance(data.get(key), dict):
             fail("missing or not an object", column=key, expected="an object")
@@ -400,7 +455,78 @@ def vessel_from_dict(data, source="<dict>") -> Vessel:
     if data.get("propeller") is not None:
         propeller = PropellerModel.from_dict(data["propeller"], source=source)
     return Vessel(particulars, model, coefficients, matrix, envelope, data.get("provenance") or {}, data.get("fit") or {},
-                  propeller)
+                  propeller, None if source == "<dict>" else str(source))
+
+
+def _particulars_only(data: dict, source) -> Vessel:
+    """The particulars-only form (``"model": null``), checked key by key."""
+    def fail(message, column=None, expected=None):
+        raise VesselFileError(message, file=source, column=column, expected=expected)
+
+    extra = set(data) - set(_TOP_ONLY)
+    if extra:
+        fail(f"a particulars-only file (\"model\": null) cannot have {', '.join(sorted(extra))}", column=sorted(extra)[0],
+             expected="only " + ", ".join(_TOP_ONLY) + " (a fitted model comes from shipid fit)")
+    if data.get("coefficients") not in (None, {}):
+        fail("a particulars-only file (\"model\": null) has no coefficients", column="coefficients", expected="{} or absent")
+    meta = data.get("particulars")
+    if not isinstance(meta, dict):
+        fail("missing or not an object", column="particulars", expected="an object with name, L, B, T, displacement")
+    unknown = set(meta) - set(PARTICULARS_ONLY_KEYS)
+    if unknown:
+        fail(f"unknown particular(s): {', '.join(sorted(unknown))}", column=f"particulars.{sorted(unknown)[0]}",
+             expected="one of " + ", ".join(PARTICULARS_ONLY_KEYS))
+    name = meta.get("name")
+    if not isinstance(name, str) or not name.strip():
+        fail("missing or empty name", column="particulars.name", expected="a non-empty string")
+    values = {}
+    for key in (*_REQUIRED_ONLY, *_OPTIONAL_ONLY, "scale"):
+        value = meta.get(key)
+        if value is None:
+            if key in _REQUIRED_ONLY:
+                fail("missing particular", column=f"particulars.{key}", expected="a positive number (SI units)")
+            continue
+        if not _finite_number(value):
+            fail(f"not a finite number: {value!r}", column=f"particulars.{key}", expected="a finite number (SI units)")
+        if (key in Particulars.POSITIVE or key == "scale") and value <= 0:
+            fail(f"must be positive, got {value!r}", column=f"particulars.{key}", expected="a positive number")
+        values[key] = float(value)
+    hull = meta.get("hull") or {}
+    if not isinstance(hull, dict):
+        fail("hull must be an object", column="particulars.hull", expected="an object of named hull data")
+    for key, value in hull.items():
+        if isinstance(value, bool) or (isinstance(value, (int, float)) and not np.isfinite(value)):
+            fail(f"not a finite number: {value!r}", column=f"particulars.hull.{key}", expected="a finite number (SI units)")
+    provenance = data.get("provenance") or {}
+    if not isinstance(provenance, dict):
+        fail("not an object", column="provenance", expected="an object")
+    rho = values.pop("rho", 1025.0)
+    g = values.pop("g", 9.81)
+    mass = values.pop("mass", rho * values["displacement"])
+    scale = values.pop("scale", None)
+    optional = {k: values.pop(k, None) for k in ("Ix", "Iz", "xG", "zG", "GM", "U0")}
+    particulars = Particulars(name=name.strip(), rho=rho, g=g, mass=mass, scale=scale, source=str(meta.get("source", "")),
+                              hull=dict(hull), **values, **optional)
+    return Vessel(particulars, None, {}, np.zeros((0, 0)), {"valid_at_low_speed": False}, provenance, {}, None,
+                  None if source == "<dict>" else str(source))
+
+
+def particulars_vessel(name: str, L: float, B: float, T: float, displacement: float, *, rho: float = 1025.0,
+                       g: float = 9.81, hull: dict | None = None, source: str = "", U0: float | None = None,
+                       provenance: dict | None = None) -> Vessel:
+    """A particulars-only vessel (no model), checked by the same rules as a file: ``save`` writes the
+    ``"model": null`` form that :func:`load_vessel` reads back."""
+    import datetime as _dt
+
+    from shipid import __version__
+
+    meta = {"name": name, "L": L, "B": B, "T": T, "displacement": displacement, "rho": rho, "g": g,
+            "hull": dict(hull or {}), "source": source}
+    if U0 is not None:
+        meta["U0"] = U0
+    prov = {"created_by": "shipid vessel new", "shipid_version": __version__,
+            "date": _dt.datetime.now(_dt.timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ"), **(provenance or {})}
+    return vessel_from_dict({"schema": SCHEMA, "particulars": meta, "model": None, "coefficients": {}, "provenance": prov})
 
 
 def _upgrade(data: dict) -> dict:

@@ -15,11 +15,16 @@ EXAMPLE = """examples:
   shipid capability models/container_son_nomoto_lagrangian.vessel.json \\
       --thrusters pipelines/container_thrusters.toml --method cppp --current 0,0.5,1.0 --failures -o out/cap
   shipid capability models/container_son_nomoto_lagrangian.vessel.json \\
-      --thrusters pipelines/container_thrusters.toml --method dnv-l1 --failures -o out/l1
+      --thrusters pipelines/container_thrusters.toml --method dnv-l1 --failures groups -o out/l1
+  shipid vessel new --name "PSV 80" --L 80 --B 18 --T 6 --displacement 6200 \\
+      --hull frontal_wind_area=300 --hull lateral_wind_area=900 -o psv.vessel.json
+  shipid capability psv.vessel.json --thrusters psv_thrusters.toml --method dnv-l1 --failures -o out/psv
   shipid capability --surrogate models/container_son_nomoto_lagrangian.surrogate.json --query 2.0,0.5,45
 
 Directions are where wind, waves and current come FROM, clockwise from the bow (0 = head-on).
-Outputs in OUT: capability.csv, allocation.csv, loads.csv, summary.json, polar.png/.svg, report.html.
+Outputs in OUT: capability.csv, allocation.csv, loads.csv (units in the headers: 'max_wind [m/s]'),
+summary.json (with where each hull quantity came from), polar.png/.svg, report.html.  Where each hull
+quantity came from is printed on stderr.
 """
 
 
@@ -40,7 +45,12 @@ def register(subparsers) -> argparse.ArgumentParser:
     p.add_argument("--waves", default=None, help="wind-sea (Hs = 0.21 V²/g, default) | none | Hs in m")
     p.add_argument("--tp", type=float, default=None, help="peak period for a fixed Hs, s (default Pierson–Moskowitz)")
     p.add_argument("--step", type=float, default=10.0, help="heading step, deg (default 10)")
-    p.add_argument("--failures", action="store_true", help="also every single thruster and redundancy group failure")
+    p.add_argument("--failures", nargs="?", const="all", default=None, metavar="KINDS",
+                   help="failure cases: single (each thruster), groups (each redundancy group), power (each [[power]] "
+                        "source), all (the three; the flag alone), none, or a comma list, e.g. groups,power")
+    p.add_argument("--force", action="store_true",
+                   help="accept a [hull] that disagrees with the vessel file by more than 5 %% and thrusters outside "
+                        "|x| ≤ 0.6 L, |y| ≤ 0.6 B (each is reported; the vessel file's values are used)")
     p.add_argument("--wind", choices=["dnv", "blocks", "coefficients"], default="dnv", help="wind load model (cppp)")
     p.add_argument("--current-model", choices=["model", "dnv", "coefficients"], default=None,
                    help="current loads: the vessel's identified model (default with a vessel) or DNV's formula")
@@ -66,10 +76,9 @@ def run(args) -> int:
             raise InputError("--query takes three numbers", column="query", expected="HS,CURRENT,DIR")
         model = Surrogate.load(args.surrogate)
         t0 = time.perf_counter()
-        v = float(model.predict(*q))
-        dt = time.perf_counter() - t0
-        print(json.dumps({"hs": q[0], "current": q[1], "direction_deg": q[2], "max_wind": round(v, 3),
-                          "seconds": dt}))
+        answer = model.answer(*q)           # capped at the training range, flagged in the output
+        answer["seconds"] = time.perf_counter() - t0
+        print(json.dumps(answer))
         return 0
     if not args.output:
         raise InputError("no output folder", column="output", expected="-o OUT")
@@ -78,7 +87,7 @@ def run(args) -> int:
     opts = {"vessel": args.vessel, "thrusters": args.thrusters, "method": args.method,
             "currents": _floats(args.current, "current") if args.current is not None else [0.0, 0.5, 1.0],
             "waves": args.waves if args.waves is not None else "wind-sea", "tp": args.tp, "step_deg": args.step,
-            "failures": args.failures, "wind": args.wind, "drift": args.drift, "tol": args.tol,
+            "failures": args.failures or False, "force": args.force, "wind": args.wind, "drift": args.drift, "tol": args.tol,
             "current_model": args.current_model or ("model" if args.vessel else "dnv"),
             "surrogate": args.train_surrogate, "scheduler": args.scheduler}
     given = {k for k, v in (("currents", args.current), ("waves", args.waves), ("tp", args.tp),

@@ -16,7 +16,7 @@ CHOICES = {"wind": ("dnv", "blocks", "coefficients"), "current_model": ("model",
            "drift": ("paper", "paper-regular", "dnv")}
 KEYS = {"vessel", "thrusters", "method", "currents", "waves", "tp", "step_deg", "failures", "wind", "current_model",
         "drift", "dynamic_factor", "wave_offset_deg", "current_offset_deg", "tol", "surrogate", "scheduler", "v_max",
-        "surrogate_hs", "surrogate_currents", "surrogate_step_deg", "title"}
+        "surrogate_hs", "surrogate_currents", "surrogate_step_deg", "title", "force"}
 
 
 def validate_options(opts: dict, file=None, given=None) -> tuple[dict, list[str]]:
@@ -48,7 +48,11 @@ def validate_options(opts: dict, file=None, given=None) -> tuple[dict, list[str]
         out["waves"] = _number("waves", waves, "'wind-sea', 'none' or a significant wave height ≥ 0 (m)", low=0.0, high=30.0, file=file)
     out["tp"] = None if opts.get("tp") is None else _number("tp", opts["tp"], "a peak period > 0 (s)", low=0.0, low_open=True, high=40.0, file=file)
     out["step_deg"] = _number("step_deg", opts.get("step_deg", 10.0), "a heading step in degrees dividing 360, e.g. 5, 10", low=0.0, low_open=True, high=90.0, file=file)
-    out["failures"] = _bool("failures", opts.get("failures", False), file)
+    from shipid.capability.failures import parse_failures
+    from shipid.errors import PipelineError
+
+    out["failures"] = parse_failures(opts.get("failures", False), "failures", file, PipelineError)
+    out["force"] = _bool("force", opts.get("force", False), file)
     out["surrogate"] = _bool("surrogate", opts.get("surrogate", False), file)
     for key, allowed in CHOICES.items():
         if opts.get(key) is not None:

@@ -2,14 +2,17 @@
 
 ``[capability]`` keys of a pipeline TOML (paths relative to the TOML file):
 
-    vessel = "../models/NAME.vessel.json"   # optional when current_model = "dnv" and [hull] has L, B, T
+    vessel = "../models/NAME.vessel.json"   # optional when current_model = "dnv" and [hull] has L, B, T; a
+                                            # particulars-only file ("model": null, shipid vessel new) serves
+                                            # dnv-l1 and cppp with current_model = "dnv" | "coefficients"
     thrusters = "container_thrusters.toml"  # [[thruster]] layout (+ optional [hull], [settings])
     method = "cppp"                         # "cppp" | "dnv-l1" | ["cppp", "dnv-l1"] (one subfolder each)
     currents = [0.0, 0.5, 1.0]              # m/s (cppp)
     waves = "wind-sea"                      # "wind-sea" (Hs = 0.21 V²/g) | "none" | Hs in m
     tp = 9.0                                # s, peak period for a fixed Hs (default: Pierson–Moskowitz)
     step_deg = 10.0                         # heading step
-    failures = true                         # every single thruster and redundancy group
+    failures = "all"                        # "single" | "groups" | "power" | "all" | "none" | a list of them;
+                                            # true = "all", false = "none" (shipid.capability.failures)
     wind = "dnv"                            # "dnv" | "blocks" | "coefficients" (cppp)
     current_model = "model"                 # "model" (vessel file) | "dnv" | "coefficients"
     drift = "paper"                         # "paper" | "paper-regular" | "dnv" (cppp)
@@ -19,10 +22,19 @@
     tol = 0.01                              # m/s on the limiting wind
     surrogate = false                       # train the MLP (saved next to the vessel file)
     scheduler = ""                          # Dask address; default in-process
+    force = false                           # accept a [hull] that disagrees with the vessel file by > 5 % and
+                                            # thrusters outside |x| ≤ 0.6 L, |y| ≤ 0.6 B (recorded, not silent)
 
 Every key is checked (type, range, unknown keys) by :func:`shipid.capability.options.validate_options`
 before anything is read or computed; options without effect (``currents`` with dnv-l1, ``tp`` without a
 fixed Hs) are named on stderr.  A failed run leaves no output and no ``.cases`` cache behind.
+
+No silent inputs: where every hull quantity came from (vessel file, its ``particulars.hull``, the
+thruster file's ``[hull]``, a default) is printed on stderr as one block and written to summary.json
+(``hull``) and the report; a ``[hull]`` value more than 5 % off the vessel file's, or a thruster outside
+the hull's extent, is an error unless ``force``.  The skeg rule's base line is the vessel's draught.
+After the limit search, :mod:`shipid.capability.verify` checks the power sources (``[[power]]``) and, for
+dnv-l1, the utilisation at each Table 2-1 row tried.
 """
 from __future__ import annotations
 
@@ -41,24 +53,38 @@ from shipid.capability.options import KEYS, validate_options  # noqa: E402  (re-
 
 
 def _load_inputs(opts, base_dir):
+    """(layout, vessel, hull, warnings): the thruster file, the vessel file (particulars-only allowed), the
+    hull quantities with their origins, checked against each other (see the module docstring)."""
+    from dataclasses import replace
+
     from shipid.environment.hull import resolve_hull
     from shipid.thrusters import load_thrusters
+    from shipid.thrusters.layout import check_extent
 
     if not opts.get("thrusters"):
         raise InputError("no thruster file given", column="thrusters", expected="--thrusters FILE.toml")
+    force = bool(opts.get("force", False))
     layout = load_thrusters(Path(base_dir) / opts["thrusters"])
-    vessel = None
+    vessel, vessel_file = None, None
     if opts.get("vessel"):
         from shipid.vessel import load_vessel
 
-        vessel = load_vessel(Path(base_dir) / opts["vessel"])
-    hull = resolve_hull(getattr(vessel, "particulars", None), layout.hull, layout.source)
-    return layout, vessel, hull
-
-
+        vessel_file = Path(base_dir) / opts["vessel"]
+        vessel = load_vessel(vessel_file)
+        methods = [opts.get("method", "cppp")] if isinstance(opts.get("method", "cppp"), str) else opts["method"]
+        if "cppp" in methods and opts.get("current_model", "model") == "model" and not vessel.has_model:
+            vessel.require_model("current_model = 'model' (current loads from the identified hull model, the default "
+                                 "of cppp with a vessel file; --current-model dnv or coefficients needs none)")
+    hull = resolve_hull(getattr(vessel, "particulars", None), layout.hull, layout.source, vessel_file=vessel_file,
+                        force=force)
+    warnings = [f"[hull] {c.describe()}: the vessel file's value is used (--force)" for c in hull.conflicts]
+    warnings += check_extent(layout, hull.values.get("L"), hull.values.get("B"), force=force)
+    if hull.values.get("T") is not None:
+        layout = replace(layout, draught=float(hull.values["T"]))    # the skeg rule's base line
+    return layout, vessel, hull, warnings
 def _study(opts, method, layout, vessel, hull, waves_override=None, base_dir=None):
+    from shipid.capability.failures import FailureStudy
     from shipid.environment.assemble import build_environment
-    from shipid.capability.sweep import CapabilityStudy
 
     g = float(getattr(getattr(vessel, "particulars", None), "g", 9.81) or 9.81)
     if method == "dnv-l1":
@@ -85,22 +111,26 @@ def _study(opts, method, layout, vessel, hull, waves_override=None, base_dir=Non
     files = {"thrusters": layout.source}
     if opts.get("vessel"):
         files["vessel"] = str(Path(base_dir) / opts["vessel"]) if base_dir is not None else opts["vessel"]
-    return CapabilityStudy(layout, env, method, currents, step, bool(opts.get("failures", False)), float(opts.get("tol", 0.01)),
-                           float(opts.get("v_max", 60.0)), float(hull.get("L", "yaw normalisation")), True, label, files)
+    kinds = tuple(opts.get("failures") or ())
+    return FailureStudy(layout, env, method, currents, step, bool(kinds), float(opts.get("tol", 0.01)),
+                        float(opts.get("v_max", 60.0)), float(hull.get("L", "yaw normalisation")), True, label, files,
+                        failure_kinds=kinds)
 
 
 def _train(opts, layout, vessel, hull, scheduler):
     from shipid.capability.surrogate import train_surrogate
     from shipid.capability.sweep import run_study
 
+    from shipid.capability.verify import verify_result
+
     frames = []
     for hs in opts.get("surrogate_hs", (0.0, 1.0, 2.0, 3.0, 4.0, 5.0, 6.0)):
-        st = _study({**opts, "failures": False, "currents": opts.get("surrogate_currents", (0.0, 0.25, 0.5, 0.75, 1.0, 1.25, 1.5)),
+        st = _study({**opts, "failures": (), "currents": opts.get("surrogate_currents", (0.0, 0.25, 0.5, 0.75, 1.0, 1.25, 1.5)),
                      "step_deg": opts.get("surrogate_step_deg", 5.0)}, "cppp", layout, vessel, hull, waves_override=float(hs))
         st.details = False
-        res = run_study(st, scheduler=scheduler, progress=False)
+        res = verify_result(st, run_study(st, scheduler=scheduler, progress=False), scheduler)   # power limits too
         frames.append(res.capability.assign(hs=float(hs)))
-    model, metrics = train_surrogate(pd.concat(frames, ignore_index=True))
+    model, metrics = train_surrogate(pd.concat(frames, ignore_index=True), v_max=st.v_max)
     model.meta["study"] = _surrogate_inputs(st, hull)
     return model, metrics
 
@@ -125,43 +155,62 @@ def _surrogate_inputs(study, hull) -> dict:
             **{f.name: plain(getattr(study, f.name)) for f in fields(study) if f.name in ("step_deg", "tol", "v_max")}}
 
 
-def _run_cleanly(study, scheduler, target, progress, out_dir):
-    """run_study with the resume cache in target/.cases; on an error (not an interruption) the cache and
-    any folders this call created are removed again, so a failed run writes nothing."""
+def _run_cleanly(study, scheduler, target, progress, out_dir, notes=()):
+    """run_study and the checks after it, with the resume cache in target/.cases; on an error (not an
+    interruption) the cache and any folders this call created are removed again, so a failed run
+    writes nothing."""
     import shutil
 
     from shipid.capability.sweep import run_study
+    from shipid.capability.verify import verify_result
 
     cache = target / ".cases"
     created = [p for p in (out_dir, target, cache) if not p.exists()]
     try:
-        return run_study(study, scheduler=scheduler, cache_dir=cache, progress=progress)
+        result = run_study(study, scheduler=scheduler, cache_dir=cache, progress=progress)
+        return verify_result(study, result, scheduler, cache, progress, notes)
     except Exception:
         for p in created[::-1]:
             shutil.rmtree(p, ignore_errors=True)
         raise
 
 
+def _say(message: str) -> None:
+    print(f"shipid capability: {message}", file=sys.stderr)
+
+
 def run_capability(opts: dict, base_dir, out_dir, progress=True, source=None, given=None) -> dict:
     """Run the study described by ``opts`` (the ``[capability]`` keys) and write everything into ``out_dir``."""
+    from shipid.capability.failures import select_cases
     from shipid.capability.outputs import write_tables
-    from shipid.capability.sweep import run_study
     from shipid.report.capability import add_section, parity_figure, write_figures
     from shipid.report.html import HtmlReport, save_figure
 
     opts, notes = validate_options(opts, file=source, given=given)
     for note in notes:
-        print(f"shipid capability: note: {note}", file=sys.stderr)
-    layout, vessel, hull = _load_inputs(opts, base_dir)
+        _say(f"note: {note}")
+    layout, vessel, hull, warnings = _load_inputs(opts, base_dir)
+    _say("hull quantities and where each came from:\n" + hull.origin_text())
+    for w in warnings:
+        _say(f"warning: {w}")
     methods = opts.get("method", "cppp")
     methods = [methods] if isinstance(methods, str) else list(methods)
     out_dir = Path(out_dir)
     scheduler = opts.get("scheduler") or None
     summaries = {}
     studies = [(m, _study(opts, m, layout, vessel, hull, base_dir=base_dir)) for m in methods]     # validate everything first
+    case_notes = select_cases(layout, opts.get("failures") or ())[1]
+    for note in case_notes:
+        _say(f"note: {note}")
     for method, study in studies:
         target = out_dir if len(methods) == 1 else out_dir / method
-        result = _run_cleanly(study, scheduler, target, progress, out_dir)
+        result = _run_cleanly(study, scheduler, target, progress, out_dir, case_notes)
+        result.summary["hull"] = hull.provenance()
+        result.summary["failures"] = list(study.failure_kinds)
+        if hull.conflicts or warnings:
+            result.summary["forced"] = warnings
+        if vessel is not None and not vessel.has_model:
+            result.summary["vessel_kind"] = "particulars only (no identified model)"
         surrogate = None
         if opts.get("surrogate") and method == "cppp":
             model, surrogate = _train(opts, layout, vessel, hull, scheduler)
@@ -176,11 +225,7 @@ def run_capability(opts: dict, base_dir, out_dir, progress=True, source=None, gi
             report.write(tmp / "report.html")
             if surrogate is not None:
                 model.save(tmp / "surrogate.json")
-                import matplotlib.pyplot as plt
-
-                fig = parity_figure(*surrogate["parity"])
-                save_figure(fig, tmp / "surrogate_parity")
-                plt.close(fig)
+                save_figure(parity_figure(*surrogate["parity"]), tmp / "surrogate_parity")
         if surrogate is not None and opts.get("vessel"):
             vpath = Path(base_dir) / opts["vessel"]
             stem = vpath.name[: -len(".vessel.json")] if vpath.name.endswith(".vessel.json") else vpath.stem

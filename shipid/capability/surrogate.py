@@ -1,7 +1,11 @@
 """The neural surrogate of Mahfouz (2007) §5: an MLP predicting the limiting wind speed from the sea state.
 
 Inputs: Hs (m), current speed (m/s), direction as (sin θ, cos θ) — the paper used the angle itself; the
-sin/cos pair removes the false jump at 0°/360°.  Output: max wind speed (m/s).  Default: two hidden layers
+sin/cos pair removes the false jump at 0°/360°.  Output: max wind speed (m/s), capped at the range of the
+training limits (``meta['y_range']``): a network extrapolates freely, a capability limit does not.
+:meth:`Surrogate.answer` says so in its output (``capped``), and flags an answer at the search's
+ceiling (``meta['v_max']``, 60 m/s by default, within twice the held-out RMSE: the limit was not reached
+there, so it is "at least").  Default: two hidden layers
 of 33 tanh units, as in the paper, trained with scikit-learn (L-BFGS).  The trained network is saved as
 plain JSON (weights, biases, input/output scaling): no pickle, and :class:`Surrogate` evaluates it with
 numpy in microseconds.
@@ -53,14 +57,42 @@ class Surrogate:
                 raise InputError(f"surrogate query {name} = {v.min():g}..{v.max():g} is outside the training range",
                                  column=name, expected=f"{rng[0]:g} ≤ {name} ≤ {rng[1]:g}")
 
-    def predict(self, hs, current, direction_deg) -> np.ndarray:
+    def raw(self, hs, current, direction_deg) -> np.ndarray:
+        """The network's output (m/s), not capped."""
         self.check(hs, current, direction_deg)
         a = (features(hs, current, direction_deg) - self.x_mean) / self.x_scale
         for k, (w, b) in enumerate(zip(self.weights, self.biases)):
             a = a @ w + b
             if k < len(self.weights) - 1:
                 a = np.tanh(a) if self.activation == "tanh" else np.maximum(a, 0.0)
-        return np.maximum(a[..., 0] * self.y_scale + self.y_mean, 0.0)
+        return a[..., 0] * self.y_scale + self.y_mean
+
+    def predict(self, hs, current, direction_deg) -> np.ndarray:
+        """Max wind (m/s), within [0, ∞) and the training range of the limits (``meta['y_range']``)."""
+        y = np.maximum(self.raw(hs, current, direction_deg), 0.0)
+        rng = self.meta.get("y_range")
+        return np.clip(y, rng[0], rng[1]) if rng else y
+
+    def answer(self, hs, current, direction_deg) -> dict:
+        """One query as a plain dict: max_wind (m/s), whether it was capped at the training range, and
+        whether it sits at the search ceiling (the limit was not reached: at least that much)."""
+        raw = float(np.maximum(self.raw(hs, current, direction_deg), 0.0))
+        value = float(self.predict(hs, current, direction_deg))
+        rng, ceiling = self.meta.get("y_range"), self.meta.get("v_max")
+        out = {"hs": float(hs), "current": float(current), "direction_deg": float(direction_deg), "max_wind": round(value, 3),
+               "capped": bool(rng is not None and abs(raw - value) > 1e-9)}
+        if rng is not None:
+            out["training_range"] = list(rng)
+        else:
+            out["note"] = "this surrogate file records no training range (an older file): the answer is not capped"
+        near = max(0.01, 2.0 * float(self.meta.get("rmse", 0.0) or 0.0))   # within 2 RMSE of the held-out error
+        if ceiling is not None and value >= float(ceiling) - near:
+            out["at_search_ceiling"] = True
+            out["note"] = (f"at the search ceiling v_max = {float(ceiling):g} m/s: the training limits were not reached "
+                           "there, so the limit is at least this")
+        elif out["capped"]:
+            out["note"] = f"the network's {raw:.3f} m/s is outside the training limits {rng[0]:g}–{rng[1]:g} m/s: capped"
+        return out
 
     def to_dict(self) -> dict:
         return {"schema": SCHEMA, "activation": self.activation, "inputs": ["hs_m", "current_m_s", "sin_dir", "cos_dir"],
@@ -101,9 +133,10 @@ class Surrogate:
         return model
 
 
-def train_surrogate(table, hidden=(33, 33), holdout=0.2, seed=0, max_iter=4000):
+def train_surrogate(table, hidden=(33, 33), holdout=0.2, seed=0, max_iter=4000, v_max=None):
     """Fit the MLP on ``table`` (columns hs, current, direction_deg, max_wind); hold out a fraction of the
     grid points (chosen at random with ``seed``) and report R², max and RMS error on them (m/s).
+    ``v_max``: the ceiling of the limit search behind the table (answers there are flagged).
 
     Returns (Surrogate, metrics dict with 'parity' = (actual, predicted) of the held-out points).
     """
@@ -133,8 +166,11 @@ def train_surrogate(table, hidden=(33, 33), holdout=0.2, seed=0, max_iter=4000):
     for w in caught:
         if not issubclass(w.category, ConvergenceWarning):
             warnings.warn_explicit(w.message, w.category, w.filename, w.lineno)
-    model = Surrogate(mlp.coefs_, mlp.intercepts_, x_mean, x_scale, y_mean, y_scale, "tanh",
-                      {"hidden": list(hidden), "n_train": int((~test).sum()), "n_test": int(test.sum())})
+    meta = {"hidden": list(hidden), "n_train": int((~test).sum()), "n_test": int(test.sum()),
+            "y_range": [float(y.min()), float(y.max())]}
+    if v_max is not None:
+        meta["v_max"] = float(v_max)
+    model = Surrogate(mlp.coefs_, mlp.intercepts_, x_mean, x_scale, y_mean, y_scale, "tanh", meta)
     pred = model.predict(table["hs"].to_numpy()[test], table["current"].to_numpy()[test], table["direction_deg"].to_numpy()[test])
     err = pred - y[test]
     metrics = {"hidden": list(hidden), "r2": float(r2_score(y[test], pred)), "max_error": float(np.abs(err).max()),

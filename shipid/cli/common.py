@@ -9,6 +9,24 @@ from shipid.errors import InputError
 RAW = argparse.RawDescriptionHelpFormatter
 
 
+def import_optional(module_name: str):
+    """The module ``module_name``, or None when that module (or a package above it) is not installed.
+
+    Only the absence of the optional module itself counts as "not installed": any other ImportError
+    (a typo inside it, a missing third-party dependency it needs) propagates, so that a broken import
+    is reported as what it is instead of as an unknown command or pipeline section.
+    """
+    import importlib
+
+    try:
+        return importlib.import_module(module_name)
+    except ModuleNotFoundError as exc:
+        missing = exc.name or ""
+        if missing.startswith("shipid.") and (module_name == missing or module_name.startswith(missing + ".")):
+            return None
+        raise
+
+
 def progress(total: int, desc: str):
     """A tqdm bar on stderr, silent when stderr is not a terminal."""
     from tqdm import tqdm

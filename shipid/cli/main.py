@@ -8,7 +8,8 @@ from shipid.errors import FitError, InputError, ModelSpecError
 
 EXIT_USAGE = 2
 
-_COMMANDS = ("shipid.cli.fit", "shipid.cli.predict", "shipid.cli.compare", "shipid.cli.run", "shipid.cli.demo")
+_COMMANDS = ("shipid.cli.fit", "shipid.cli.predict", "shipid.cli.compare", "shipid.cli.run", "shipid.cli.demo",
+             "shipid.cli.vessel")
 _OPTIONAL_COMMANDS = ("shipid.capability.cli", "shipid.cli.manoeuvre", "shipid.dp.cli", "shipid.mooring.cli")
 
 
@@ -22,6 +23,7 @@ def build_parser() -> argparse.ArgumentParser:
     import importlib
 
     from shipid import __version__
+    from shipid.cli.common import import_optional
 
     parser = _Parser(
         prog="shipid",
@@ -36,11 +38,9 @@ def build_parser() -> argparse.ArgumentParser:
     for module_name in _COMMANDS:
         importlib.import_module(module_name).register(sub)
     for module_name in _OPTIONAL_COMMANDS:
-        try:
-            module = importlib.import_module(module_name)
-        except ImportError:
-            continue
-        module.register(sub)
+        module = import_optional(module_name)     # absent: no command; broken: the ImportError is raised
+        if module is not None:
+            module.register(sub)
     return parser
 
 

@@ -103,6 +103,7 @@ def run(args) -> int:
     if out.exists() and not out.is_dir():
         raise InputError("exists and is not a folder", file=out, column="-o", expected="an output folder")
     vessel = load_vessel(args.vessel)
+    vessel.require_model("shipid manoeuvre (a simulation with the identified model)")
     if args.replay is not None:
         return _replay(args, vessel, out)
     from shipid.simulate import ManoeuvreSimulator, imo_criteria

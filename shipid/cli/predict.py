@@ -32,6 +32,7 @@ def run(args) -> int:
     from shipid.errors import InputError
 
     vessel = load_vessel(args.vessel)
+    vessel.require_model("shipid predict (forces from the identified model)")
     campaign = read_campaign(args.campaign)
     options = vessel.model.options
     for option, column in (("thrust", "thrust"), ("rudder", "delta")):

@@ -1,7 +1,7 @@
 """``shipid run``: run a pipeline definition (TOML)."""
 from __future__ import annotations
 
-from shipid.cli.common import RAW
+from shipid.cli.common import RAW, import_optional
 
 HELP = """Run a pipeline definition.
 
@@ -20,27 +20,19 @@ def register(sub):
     p.set_defaults(func=run)
 
 
+_RUNNERS = {"capability": "shipid.capability.pipeline", "dp": "shipid.dp.pipeline", "mooring": "shipid.mooring.pipeline"}
+
+
 def study_runners() -> dict:
-    """Section name -> runner(config, base_dir, out_dir) of the pipelines that are installed."""
+    """Section name -> runner(config, base_dir, out_dir) of the pipelines that are installed.
+
+    A pipeline module that is absent is left out; one that fails to import (a broken import inside it,
+    a missing dependency) raises, instead of turning its section into an "unknown" one."""
     runners = {}
-    try:
-        from shipid.capability.pipeline import run_pipeline as run_capability
-
-        runners["capability"] = run_capability
-    except ImportError:
-        pass
-    try:
-        from shipid.dp.pipeline import run_pipeline as run_dp
-
-        runners["dp"] = run_dp
-    except ImportError:
-        pass
-    try:
-        from shipid.mooring.pipeline import run_pipeline as run_mooring
-
-        runners["mooring"] = run_mooring
-    except ImportError:
-        pass
+    for key, module_name in _RUNNERS.items():
+        module = import_optional(module_name)
+        if module is not None:
+            runners[key] = module.run_pipeline
     return runners
 
 

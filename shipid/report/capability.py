@@ -6,6 +6,7 @@ from pathlib import Path
 
 import numpy as np
 
+from shipid.report.figures import new_figure, subplots
 from shipid.report.html import HtmlReport, save_figure
 
 __all__ = ["polar_figure", "dp_number_figure", "parity_figure", "write_figures", "add_section", "conditions_text"]
@@ -65,12 +66,7 @@ def conditions_text(summary) -> str:
 
 def polar_figure(cap, by="current", case="intact", title="", conditions=""):
     """Limiting wind speed polar: one curve per current (``by='current'``) or per case (``by='case'``)."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    fig = plt.figure(figsize=(7.0, 7.4))
+    fig = new_figure(figsize=(7.0, 7.4))
     ax = _polar_axes(fig)
     kinds = dict(zip(cap["case"], cap["kind"])) if "kind" in cap.columns else {}
     if by == "current":
@@ -101,12 +97,7 @@ def polar_figure(cap, by="current", case="intact", title="", conditions=""):
 
 def dp_number_figure(cap, title="", conditions=""):
     """DNV-ST-0111 Level 1 DP capability numbers per heading, one curve per case."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    fig = plt.figure(figsize=(7.0, 7.4))
+    fig = new_figure(figsize=(7.0, 7.4))
     ax = _polar_axes(fig)
     kinds = dict(zip(cap["case"], cap["kind"])) if "kind" in cap.columns else {}
     for key, g in cap.groupby("case", sort=False):
@@ -129,12 +120,7 @@ def dp_number_figure(cap, title="", conditions=""):
 
 def parity_figure(actual, predicted, title="surrogate"):
     """Predicted against computed limiting wind speed (the paper's Fig. 12)."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    fig, ax = plt.subplots(figsize=(5, 5))
+    fig, ax = subplots(figsize=(5, 5))
     ax.scatter(actual, predicted, s=6, alpha=0.6)
     lim = [0, max(float(np.max(actual)), float(np.max(predicted))) * 1.05]
     ax.plot(lim, lim, "k--", lw=1)
@@ -150,8 +136,6 @@ def write_figures(result, out_dir, title="") -> dict:
     """polar.png/svg (intact, one curve per current); for cppp with failures polar_cases.* (one curve per
     case at the highest current, the design condition) and polar_cases_<current>ms.* for every current;
     for dnv-l1 polar.* (limiting wind per case) and dp_numbers.*."""
-    import matplotlib.pyplot as plt
-
     out = Path(out_dir)
     figs = {}
     cap = result.capability
@@ -172,15 +156,35 @@ def write_figures(result, out_dir, title="") -> dict:
     paths = {}
     for name, fig in figs.items():
         paths[name] = save_figure(fig, out / name)
-    for fig in set(figs.values()):
-        plt.close(fig)
     return paths
+
+
+def _inputs_section(report: HtmlReport, s: dict) -> None:
+    """Where every hull quantity came from, what was forced, the power sources and the checks' cost."""
+    import pandas as pd
+
+    for w in s.get("forced", []):
+        report.note(f"accepted with --force: {w}")
+    if s.get("hull"):
+        frame = pd.DataFrame([{"quantity": k, "value": v["value"], "unit": v["unit"], "from": v["origin"]}
+                              for k, v in s["hull"].items() if k not in ("note", "source")])
+        frame["value"] = frame["value"].map(lambda x: f"{x:.6g}" if isinstance(x, (int, float)) else str(x))
+        report.table(frame, caption="Hull quantities and where each came from (the vessel file wins where both files give "
+                                    "one, after checking that they agree to 5 %)")
+    if s.get("power_sources"):
+        report.table(pd.DataFrame(s["power_sources"]).assign(thrusters=lambda f: f["thrusters"].map(", ".join)),
+                     caption="Power sources (DNV-ST-0111 3.12; kW)")
+        report.text(s.get("power_note", ""))
+    if s.get("checks"):
+        c = s["checks"]
+        report.text(f"Checks after the limit search ({c['what']}): {c['seconds']:.2f} s, {c['lp_solves']} LP and "
+                    f"{c['program_solves']} power-cone solves, {c['power_limited_rows']} heading(s) limited by the power.")
+    for note in s.get("failure_notes", []):
+        report.text(f"Failure cases: {note}.")
 
 
 def add_section(report: HtmlReport, result, title="DP capability", surrogate=None) -> None:
     """The capability section: notation, polar plots, per-heading tables (the paper's Table 2)."""
-    import matplotlib.pyplot as plt
-
     s = result.summary
     cap = result.capability
     report.heading(title, 2)
@@ -200,10 +204,17 @@ def add_section(report: HtmlReport, result, title="DP capability", surrogate=Non
         cond = conditions_text(s)
         report.figure(dp_number_figure(cap, conditions=cond), "DP capability numbers per case")
         report.figure(polar_figure(cap, "case", conditions=cond), "Limiting wind speed per case (Table 2-1 environment)")
-    plt.close("all")
-    cols = [c for c in ("case", "current", "direction_deg", "max_wind", "hs", "dp_number", "capped", "beyond_range",
+    cols = [c for c in ("case", "current", "direction_deg", "max_wind", "dp_number", "dp_wind", "capped",
+                        "max_wind_extrapolated", "max_wind_thrust", "power_limited", "power_ratio", "power_source", "hs",
                         "limiting_dof", "limiting_thrusters") if c in cap.columns]
-    report.table(cap[cols].head(200), caption="Limiting wind per heading (first 200 rows; all in capability.csv)")
+    report.table(cap[cols].head(200), caption="Limiting wind per heading (first 200 rows; all in capability.csv; "
+                                              "m/s, m; dp_wind: the Table 2-1 wind of dp_number)")
+    rows = [c for c in cap.columns if c.startswith("u_BF")]
+    if rows:
+        intact = cap[cap["case"] == "intact"][["direction_deg", "dp_number", *rows]]
+        report.table(intact, caption="Utilisation u at each Table 2-1 row tried, intact (rows 1, 2, … up to the first "
+                                     "that fails; u > 1: the thrusters cannot hold that row)")
+    _inputs_section(report, s)
     if len(result.loads):
         show = result.loads[result.loads["case"] == "intact"].head(36)
         report.table(show, caption="Loads at the limit, intact (the paper's Table 2; N and N·m)")
@@ -216,4 +227,3 @@ def add_section(report: HtmlReport, result, title="DP capability", surrogate=Non
         if "parity" in surrogate:
             fig = parity_figure(*surrogate["parity"])
             report.figure(fig, "Parity of the surrogate on held-out grid points (cf. Mahfouz 2007, Fig. 12)")
-            plt.close(fig)

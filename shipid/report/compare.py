@@ -8,7 +8,7 @@ import numpy as np
 import pandas as pd
 
 from shipid.atomic import atomic_directory
-from shipid.report.figures import parity_figure, plt, timeseries_figure, zigzag_figure
+from shipid.report.figures import parity_figure, timeseries_figure, zigzag_figure
 from shipid.report.html import HtmlReport, save_figure
 
 __all__ = ["write_comparison_report"]
@@ -98,7 +98,6 @@ def write_comparison_report(comparison, out_dir, harmonic=None, harmonic_summary
             fig = timeseries_figure(campaign.samples["t"].to_numpy()[mask], measured, predicted, dofs, title)
             save_figure(fig, tmp / f"timeseries_{run_id}")
             rep.figure(fig, title)
-            plt.close(fig)
         # --- parity
         rep.heading("Parity on held-out samples")
         held = comparison.heldout_mask
@@ -107,7 +106,6 @@ def write_comparison_report(comparison, out_dir, harmonic=None, harmonic_summary
         fig = parity_figure(measured, predicted, dofs, "held-out samples")
         save_figure(fig, tmp / "parity")
         rep.figure(fig, "predicted vs measured, held-out samples")
-        plt.close(fig)
         frame = pd.DataFrame({"run": run_col[held], "t": campaign.samples["t"].to_numpy()[held]})
         for d in dofs:
             frame[f"{d}_measured"] = measured[d]
@@ -174,7 +172,6 @@ def write_comparison_report(comparison, out_dir, harmonic=None, harmonic_summary
             fig = zigzag_figure(results, f"10/10 zigzag at U0 = {campaign.particulars.U0:.3g} m/s")
             save_figure(fig, tmp / "zigzag")
             rep.figure(fig, "simulated 10/10 zigzag (rudder rate 2.5 deg/s)")
-            plt.close(fig)
             rows, notes = [], []
             for name, res in results.items():
                 m = res.metrics

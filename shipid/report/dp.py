@@ -1,14 +1,11 @@
 """Figures, tables and the HTML report of a DP simulation study (called by :mod:`shipid.dp.pipeline`)."""
 from __future__ import annotations
 
-import matplotlib
+import numpy as np
+import pandas as pd
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-import pandas as pd  # noqa: E402
-
-from shipid.report.html import HtmlReport, save_figure  # noqa: E402
+from shipid.report.figures import new_figure, subplots
+from shipid.report.html import HtmlReport, save_figure
 
 __all__ = ["offset_heading_figure", "thrust_figure", "decay_figure", "sweep_polar_figure", "write_dp_outputs"]
 
@@ -21,7 +18,7 @@ _UNITS = {"t": "s", "x": "m", "y": "m", "psi": "rad", "R": "m", "psi_error": "ra
 def offset_heading_figure(traces, stats, title):
     """Horizontal offset R and heading against time with mean and mean ± σ (Serraris 2009, Fig. 10)."""
     t = traces["t"]
-    fig, axes = plt.subplots(2, 1, figsize=(9, 5.2), sharex=True)
+    fig, axes = subplots(2, 1, figsize=(9, 5.2), sharex=True)
     R, psi = traces["R"], np.rad2deg(traces["psi"])
     axes[0].plot(t, R, color="tab:red", lw=0.7, label="time trace")
     axes[1].plot(t, psi, color="tab:blue", lw=0.7, label="time trace")
@@ -52,7 +49,7 @@ def offset_heading_figure(traces, stats, title):
 def thrust_figure(traces, stats, thrusters, title):
     """Required and delivered force and moment against time, and each thruster's utilisation."""
     t = traces["t"]
-    fig, axes = plt.subplots(4, 1, figsize=(9, 8), sharex=False)
+    fig, axes = subplots(4, 1, figsize=(9, 8), sharex=False)
     for ax, (req, thr, label, unit) in zip(axes[:3], (("X_req", "X_thr", "surge force", "kN"), ("Y_req", "Y_thr", "sway force", "kN"),
                                                    ("N_req", "N_thr", "yaw moment", "MN·m"))):
         k = 1e-3 if unit == "kN" else 1e-6
@@ -79,7 +76,7 @@ def thrust_figure(traces, stats, thrusters, title):
 
 def decay_figure(decays):
     """Decay tests non-dimensionalised by the natural period (Serraris 2009, Fig. 2): motion and thrust."""
-    fig, axes = plt.subplots(len(decays), 2, figsize=(9, 2.4 * len(decays) + 0.5), squeeze=False)
+    fig, axes = subplots(len(decays), 2, figsize=(9, 2.4 * len(decays) + 0.5), squeeze=False)
     for row, d in zip(axes, decays):
         T = d.predicted["natural_period_s"]
         tau = d.t / T
@@ -109,7 +106,7 @@ def sweep_polar_figure(sweep):
     sr = np.array([s["sigma_R"] if s["sigma_R"] is not None else np.nan for s in sweep.stats])
     sp = np.array([s["sigma_psi_deg"] if s["sigma_psi_deg"] is not None else np.nan for s in sweep.stats])
     off = np.array([bool(s["drift_off"] or s["persistent_saturation"]) for s in sweep.stats])
-    fig = plt.figure(figsize=(10, 8.6))
+    fig = new_figure(figsize=(10, 8.6))
     for k, (values, label) in enumerate(((sr, "σ(R) (m)"), (sp, "σ(ψ) (deg)"))):
         ax = fig.add_subplot(2, 2, k + 1, projection="polar")
         ax.set_theta_zero_location("N")
@@ -181,11 +178,9 @@ def write_dp_outputs(folder, summary, run, decays, sweep, sim, title):
         fig = offset_heading_figure(run.traces, stats, title)
         save_figure(fig, folder / "offset_heading")
         rep.figure(fig, "horizontal offset and heading (Serraris 2009, Fig. 10 style)")
-        plt.close(fig)
         fig = thrust_figure(run.traces, stats, sim.thrusters.names, title)
         save_figure(fig, folder / "thrust")
         rep.figure(fig, "required and delivered thrust; thruster utilisation")
-        plt.close(fig)
         frame = _traces_frame(run.traces)
         _csv_with_units(frame, folder / "timeseries.csv")
         t = run.timing
@@ -202,7 +197,6 @@ def write_dp_outputs(folder, summary, run, decays, sweep, sim, title):
         fig = decay_figure(decays)
         save_figure(fig, folder / "decay")
         rep.figure(fig, "decay tests, time non-dimensionalised by T_P = 2π√((M + a)/P) (Serraris 2009, Fig. 2 style)")
-        plt.close(fig)
     if sweep is not None:
         rep.heading("Heading sweep")
         table = sweep.table()
@@ -214,7 +208,6 @@ def write_dp_outputs(folder, summary, run, decays, sweep, sim, title):
         fig = sweep_polar_figure(sweep)
         save_figure(fig, folder / "sweep_polar")
         rep.figure(fig, "σ(R) and σ(ψ) against the set-point heading (Serraris 2009, Fig. 11)")
-        plt.close(fig)
         rep.text(f"Sweep speed: {sweep.timing['simulated_s']:.0f} s simulated in {sweep.timing['wall_s']:.1f} s "
                  f"({sweep.timing['real_time_factor']:.0f}× real time in aggregate).")
     for note in summary.get("notes") or []:

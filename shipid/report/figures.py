@@ -1,13 +1,26 @@
-"""Figures of the identification report (matplotlib, Agg backend)."""
+"""Figures of the identification report, and the figure constructors every report module uses.
+
+Figures are :class:`matplotlib.figure.Figure` objects made without pyplot: importing or calling the
+report never selects a backend nor registers figures with pyplot, so a Jupyter session keeps its own
+backend and no figure needs closing (each is freed with its last reference).
+"""
 from __future__ import annotations
 
-import matplotlib
+import numpy as np
+from matplotlib.figure import Figure
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
+__all__ = ["timeseries_figure", "parity_figure", "zigzag_figure", "new_figure", "subplots"]
 
-__all__ = ["timeseries_figure", "parity_figure", "plt"]
+
+def new_figure(figsize=None, **kw) -> Figure:
+    """A figure that is not managed by pyplot (no backend selected, nothing to close)."""
+    return Figure(figsize=figsize, **kw)
+
+
+def subplots(nrows=1, ncols=1, *, figsize=None, **kw):
+    """(figure, axes) like ``pyplot.subplots``, on a :func:`new_figure`."""
+    fig = new_figure(figsize=figsize)
+    return fig, fig.subplots(nrows, ncols, **kw)
 
 _UNITS = {"X": "N", "Y": "N", "K": "N·m", "N": "N·m"}
 _NAMES = {"X": "Surge force X", "Y": "Sway force Y", "K": "Roll moment K", "N": "Yaw moment N"}
@@ -20,7 +33,7 @@ def timeseries_figure(t, measured: dict, predicted: dict, dofs, title: str):
     measured : dof -> array; predicted : model name -> dof -> array.
     """
     order = [d for d in ("X", "Y", "N", "K") if d in dofs]
-    fig, axes = plt.subplots(len(order), 1, figsize=(8, 1.9 * len(order) + 0.6), sharex=True)
+    fig, axes = subplots(len(order), 1, figsize=(8, 1.9 * len(order) + 0.6), sharex=True)
     axes = np.atleast_1d(axes)
     for ax, dof in zip(axes, order):
         ax.plot(t, measured[dof], color="0.35", lw=0.8, label="PMM test")
@@ -39,7 +52,7 @@ def timeseries_figure(t, measured: dict, predicted: dict, dofs, title: str):
 def parity_figure(measured: dict, predicted: dict, dofs, title: str, max_points: int = 4000):
     """Predicted vs measured on held-out samples, one panel per DOF, one colour per model."""
     order = [d for d in ("X", "Y", "K", "N") if d in dofs]
-    fig, axes = plt.subplots(1, len(order), figsize=(3.3 * len(order), 3.4))
+    fig, axes = subplots(1, len(order), figsize=(3.3 * len(order), 3.4))
     axes = np.atleast_1d(axes)
     rng = np.random.default_rng(0)
     for ax, dof in zip(axes, order):
@@ -61,7 +74,7 @@ def parity_figure(measured: dict, predicted: dict, dofs, title: str, max_points:
 
 def zigzag_figure(results: dict, title: str):
     """Heading and rudder angle of zigzag simulations, one line per model."""
-    fig, axes = plt.subplots(2, 1, figsize=(8, 5), sharex=True)
+    fig, axes = subplots(2, 1, figsize=(8, 5), sharex=True)
     for i, (name, res) in enumerate(results.items()):
         style = _STYLE[i % 3]
         axes[0].plot(res.t, np.rad2deg(res.signals["psi"]), label=f"{name}: heading ψ", **style)

@@ -12,7 +12,7 @@ import numpy as np
 import pandas as pd
 
 from shipid.atomic import atomic_directory
-from shipid.report.figures import plt
+from shipid.report.figures import subplots
 from shipid.report.html import HtmlReport, save_figure
 
 __all__ = ["trajectory_figure", "zigzag_trace_figure", "replay_figure", "write_manoeuvre_outputs", "write_replay_outputs"]
@@ -42,7 +42,7 @@ def trajectory_figure(result, particulars, title: str = ""):
     """Track of the midship point (north up, east right) with ship outlines every ~L/U·3 s and, for a
     turning circle, advance, transfer and tactical diameter marked."""
     L, B = particulars.L, particulars.B
-    fig, ax = plt.subplots(figsize=(7, 7))
+    fig, ax = subplots(figsize=(7, 7))
     ax.plot(result["y"], result["x"], color="tab:blue", lw=1.4, label="midship track")
     U = max(float(result.settings.get("U", particulars.U0)), 1e-6)
     _outlines(ax, result, L, B, 3 * L / U, color="tab:blue", alpha=0.25, lw=0)
@@ -68,7 +68,7 @@ def trajectory_figure(result, particulars, title: str = ""):
 
 def zigzag_trace_figure(result, title: str = ""):
     """Heading ψ and rudder angle δ of a zigzag (deg) against time, with the switching headings."""
-    fig, axes = plt.subplots(2, 1, figsize=(8, 5.2), sharex=True)
+    fig, axes = subplots(2, 1, figsize=(8, 5.2), sharex=True)
     axes[0].plot(result.t, np.rad2deg(result["psi"]), color="tab:blue", lw=1.4, label="heading ψ")
     axes[0].plot(result.t, np.rad2deg(result["delta"]), color="tab:orange", lw=1.0, label="rudder δ")
     sw = result.settings.get("psi_switch_deg")
@@ -95,7 +95,7 @@ def replay_figure(replay_result, particulars):
     n = len(runs)
     cols = min(3, n)
     rows = int(np.ceil(n / cols))
-    fig, axes = plt.subplots(rows, cols, figsize=(4.2 * cols, 4.2 * rows), squeeze=False)
+    fig, axes = subplots(rows, cols, figsize=(4.2 * cols, 4.2 * rows), squeeze=False)
     for ax, run in zip(axes.ravel(), runs):
         res = replay_result.runs[run]
         ax.plot(res["y_measured"], res["x_measured"], color="0.3", lw=1.2, label="measured")
@@ -141,12 +141,10 @@ def write_manoeuvre_outputs(out_dir, result, checks, particulars, document: dict
         fig = trajectory_figure(result, particulars, title)
         save_figure(fig, tmp / "trajectory")
         rep.figure(fig, "track of the midship point (north up, east right), ship outlines at intervals")
-        plt.close(fig)
         if result.kind == "zigzag":
             fig = zigzag_trace_figure(result, title)
             save_figure(fig, tmp / "heading")
             rep.figure(fig, "heading and rudder angle")
-            plt.close(fig)
         rep.heading("Metrics")
         rep.table(_metric_rows(result.metrics), float_format="{:.4g}")
         rep.heading("IMO MSC.137(76) criteria")
@@ -183,7 +181,6 @@ def write_replay_outputs(out_dir, replay_result, particulars, document: dict) ->
         fig = replay_figure(replay_result, particulars)
         save_figure(fig, tmp / "trajectory")
         rep.figure(fig, "measured (solid) and re-simulated (dashed) tracks")
-        plt.close(fig)
         rep.heading("Errors per run")
         rep.table(replay_result.table(), float_format="{:.4g}")
         rep.heading("Summary")

@@ -1,14 +1,11 @@
 """Figures, tables and the HTML report of the AHP-K study (called by :mod:`shipid.mooring.pipeline`)."""
 from __future__ import annotations
 
-import matplotlib
+import numpy as np
+import pandas as pd
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-import pandas as pd  # noqa: E402
-
-from shipid.report.html import HtmlReport, save_figure  # noqa: E402
+from shipid.report.figures import subplots
+from shipid.report.html import HtmlReport, save_figure
 
 __all__ = ["cost_energy_figure", "position_figure", "ahpk_figure", "write_mooring_outputs"]
 
@@ -32,7 +29,7 @@ def _weather_axis(ax, study):
 
 def cost_energy_figure(study, logs):
     """Cumulative fuel cost and thruster energy over the run, per mode (the paper's Fig. 7, top)."""
-    fig, axes = plt.subplots(2, 1, figsize=(10, 6), sharex=True)
+    fig, axes = subplots(2, 1, figsize=(10, 6), sharex=True)
     for mode, log in logs.items():
         dt = study.cost.log_interval
         energy = np.cumsum(log["power"]) * dt
@@ -52,7 +49,7 @@ def cost_energy_figure(study, logs):
 
 def position_figure(study, logs):
     """Horizontal offset over the run per mode, with the watch circle (the paper's Fig. 7, bottom)."""
-    fig, ax = plt.subplots(figsize=(10, 4.2))
+    fig, ax = subplots(figsize=(10, 4.2))
     for mode, log in logs.items():
         ax.plot(log.t, log["R"], color=_COLOURS[mode], lw=0.9, label=_LABELS[mode])
     ax.axhline(study.options.watch_circle, color="k", lw=1.0, ls="--", label=f"watch circle {study.options.watch_circle:g} m")
@@ -69,7 +66,7 @@ def position_figure(study, logs):
 
 def ahpk_figure(study, log):
     """The AHP-K run in detail (the paper's Fig. 8): offset, thrust and power, line tensions."""
-    fig, axes = plt.subplots(3, 1, figsize=(10, 8), sharex=True)
+    fig, axes = subplots(3, 1, figsize=(10, 8), sharex=True)
     axes[0].plot(log.t, log["R"], color=_COLOURS["ahpk"], lw=0.9)
     axes[0].axhline(study.options.engage_offset, color="tab:orange", lw=0.8, ls=":", label=f"engage {study.options.engage_offset:g} m")
     axes[0].axhline(study.options.watch_circle, color="k", lw=0.8, ls="--", label="watch circle")
@@ -131,12 +128,10 @@ def write_mooring_outputs(folder, study, logs, table, paper, summary):
                                ("position", position_figure(study, logs), "offset per mode and the watch circle (Fig. 7 bottom)")):
         save_figure(fig, folder / name)
         rep.figure(fig, caption)
-        plt.close(fig)
     if "ahpk" in logs:
         fig = ahpk_figure(study, logs["ahpk"])
         save_figure(fig, folder / "ahpk")
         rep.figure(fig, "the AHP-K run: offset, thruster and line tensions (Fig. 8)")
-        plt.close(fig)
     t = summary["timing"]
     rep.text(f"Speed: {t['simulated_s']:.0f} s simulated in {t['wall_s']:.1f} s ({t['real_time_factor']:.0f}× real time; "
              f"one compiled step of {t['n_instructions']} instructions for all modes).")

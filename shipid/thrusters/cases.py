@@ -126,10 +126,12 @@ def interactions(layout: ThrusterLayout, failed=frozenset()):
 
 def skeg_tables(layout: ThrusterLayout, thruster) -> list:
     """DNV 3.11.5 skeg-flushing tables that apply to ``thruster`` (empty for tunnels, without a diameter,
-    with ``interaction = "none"``, or below the base line: z ≥ T when both are known)."""
+    with ``interaction = "none"``, or below the base line: z ≥ T when both are known; T is the vessel's
+    draught, ``layout.draught``, when the pipeline set it, else ``[hull]`` T)."""
     if not layout.skegs or layout.interaction == "none" or thruster.kind == "tunnel" or not thruster.diameter:
         return []
-    draught = layout.hull.get("T")
+    # the vessel's draught when the pipeline knows it (layout.draught), else the thruster file's [hull] T
+    draught = layout.draught if getattr(layout, "draught", None) is not None else layout.hull.get("T")
     if thruster.z is not None and draught is not None and thruster.z >= float(draught):
         return []
     tables = [dnv.skeg_breakpoints(thruster.x, thruster.y, thruster.diameter, thruster.ducted, xs, ys)

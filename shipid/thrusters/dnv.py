@@ -16,9 +16,10 @@ __all__ = [
     "working_flush_half_angle", "dead_flush", "lehn_inline", "lehn_steered", "skeg_breakpoints", "skeg_factor",
 ]
 
-# Table 3-1: η1 by actuator
-ETA1 = {"open": 800.0, "azimuth": 800.0, "pod": 800.0, "shaft": 800.0, "cycloidal": 900.0, "tunnel": 900.0,
-        "contra": 950.0, "ducted": 1200.0}
+# Table 3-1: η1 by actuator ("open azimuth, pod or shaft line" 800, cycloidal 900, tunnel 900,
+# contra-rotating 950, ducted 1200); "azimuth" and "contra" are kept as aliases of earlier versions
+ETA1 = {"open": 800.0, "pod": 800.0, "shaft": 800.0, "cycloidal": 900.0, "tunnel": 900.0, "contra_rotating": 950.0,
+        "ducted": 1200.0, "azimuth": 800.0, "contra": 950.0}
 # Table 3-2: η2 for tunnels, by inlet
 ETA2_TUNNEL = {"broken": 1.0, "rounded": 1.07, "other": 0.93}
 # Table 3-3: η2 for reverse thrust of other actuators (forward is 1.0)

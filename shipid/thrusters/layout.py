@@ -12,6 +12,14 @@ File format (SI, body frame x forward, y to starboard, z down; angles in ``*_deg
     x = -70.0                       # m, aft-most point of the skeg
     y = 0.0
 
+    [[power]]                       # optional, one per power source / redundancy group (DNV-ST-0111 3.12)
+    name = "A"                      # unique
+    capacity_kw = 4000.0            # kW generated (generators; batteries between 80 % and 20 % SOC)
+    usable_fraction = 0.9           # share for the thrusters (default 0.9: 3.12 reserves 10 % for hotel
+                                    # load, electrical losses included)
+    thrusters = ["BT1", "AZP"]      # the thrusters it feeds (each thruster on at most one source; each
+                                    # needs power_kw, its P_B); part-load power P = P_B·(T/T_nom)^1.5
+
     [[thruster]]
     name = "BT1"                    # unique
     kind = "tunnel"                 # "azimuth" | "tunnel" | "propeller"
@@ -25,6 +33,9 @@ File format (SI, body frame x forward, y to starboard, z down; angles in ``*_deg
     diameter = 2.4                  # m
     power_kw = 1500.0               # brake power available in DP, kW
     ducted = false                  # nozzle
+    actuator = "open"               # η1 of Table 3-1: "open" | "pod" | "shaft" (800), "cycloidal" (900),
+                                    # "tunnel" (900), "contra_rotating" (950), "ducted" (1200); default
+                                    # from kind and ducted ("tunnel" for tunnels, else "ducted"/"open")
     pitch = "fpp"                   # "fpp" | "cpp"   (reverse-thrust η2 of non-tunnels)
     inlet = "broken"                # tunnels: "broken" | "rounded" | "other"
     drive = "azimuth"               # η_M: "tunnel", "azimuth", "shaft", "pod", "cycloidal", "rim", ...
@@ -34,6 +45,10 @@ File format (SI, body frame x forward, y to starboard, z down; angles in ``*_deg
                                     # azimuths: [thrust direction (deg), factor] pairs, linear in between
                                     # (time-domain DP only; capability uses hull_loss)
     rudder = { area = 33.0, profile = "naca" }   # propellers: a rudder behind (3.10)
+
+Positions must lie within the hull's extent, |x| ≤ 0.6·L and |y| ≤ 0.6·B (the body frame's origin is
+midship; the margin allows for overhanging units): :func:`check_extent`, called by the pipelines once L
+and B are known, raises a :class:`ThrusterFileError` naming the thruster otherwise (``--force`` accepts it).
 
 Thrust directions are the direction the thrust vector points, clockwise from the bow in the body frame
 (atan2(Fy, Fx)): 0° pushes the ship ahead, 90° pushes it to starboard.
@@ -50,15 +65,20 @@ import numpy as np
 from shipid.errors import ThrusterFileError
 from shipid.thrusters import dnv
 
-__all__ = ["Thruster", "ThrusterLayout", "load_thrusters", "parse_thrusters"]
+__all__ = ["Thruster", "ThrusterLayout", "PowerSource", "load_thrusters", "parse_thrusters", "check_extent",
+           "ACTUATORS", "EXTENT"]
 
 KINDS = ("azimuth", "tunnel", "propeller")
 THRUSTER_KEYS = {
     "name", "kind", "x", "y", "z", "group", "max_thrust", "max_thrust_reverse", "diameter", "power_kw",
-    "ducted", "pitch", "inlet", "drive", "forbidden_deg", "hull_loss", "hull_loss_deg", "rudder", "note",
+    "ducted", "pitch", "inlet", "drive", "forbidden_deg", "hull_loss", "hull_loss_deg", "rudder", "note", "actuator",
 }
+ACTUATORS = ("open", "pod", "shaft", "cycloidal", "tunnel", "contra_rotating", "ducted")   # Table 3-1 rows
+_ACTUATOR_DRIVE = {"pod": "pod", "cycloidal": "cycloidal", "shaft": "shaft"}                  # default η_M
+POWER_KEYS = {"name", "capacity_kw", "usable_fraction", "thrusters", "note"}
+EXTENT = (0.6, 0.6)          # thrusters within |x| ≤ 0.6·L and |y| ≤ 0.6·B
 RUDDER_KEYS = {"area", "profile", "nozzle", "max_angle_deg"}
-TOP_KEYS = {"thruster", "hull", "settings", "skeg", "name", "description", "note", "source"}
+TOP_KEYS = {"thruster", "hull", "settings", "skeg", "power", "name", "description", "note", "source"}
 SKEG_KEYS = {"name", "x", "y", "note"}
 SETTINGS_KEYS = {"interaction"}
 # plausibility bounds (value, unit): far above any real thruster, far below overflow of the facet algebra
@@ -83,6 +103,7 @@ class Thruster:
     pitch: str = "fpp"
     inlet: str = "other"
     drive: str | None = None
+    actuator: str | None = None      # Table 3-1 row (η1); None: from kind and ducted
     forbidden: tuple = ()            # ((start, end), ...) rad, clockwise, start < end after unwrapping
     hull_loss: float = 1.0
     hull_loss_table: tuple | None = None   # ((direction rad, factor), ...) for the time domain
@@ -92,18 +113,25 @@ class Thruster:
     def steerable(self) -> bool:
         return self.kind == "azimuth"
 
+    @property
+    def eta1_row(self) -> str:
+        """The row of DNV-ST-0111 Table 3-1 that gives η1: ``actuator``, else from kind and ``ducted``."""
+        if self.actuator is not None:
+            return self.actuator
+        return "tunnel" if self.kind == "tunnel" else "ducted" if self.ducted else "open"
+
     def dnv_nominal(self) -> tuple[float, float]:
         """(forward, reverse) T_nom of DNV-ST-0111 3.9 (N), before losses."""
         if self.diameter is None or self.power_kw is None:
             raise ThrusterFileError(f"thruster '{self.name}' has no diameter/power_kw for the DNV thrust formula",
                                     column="power_kw", expected="diameter and power_kw, or max_thrust")
+        eta1 = dnv.ETA1[self.eta1_row]
         if self.kind == "tunnel":
-            eta1, eta2f = dnv.ETA1["tunnel"], dnv.ETA2_TUNNEL[self.inlet]
+            eta2f = dnv.ETA2_TUNNEL[self.inlet]
             eta2r, drive = eta2f, self.drive or "tunnel"
         else:
-            eta1 = dnv.ETA1["ducted"] if self.ducted else dnv.ETA1["open"]
             eta2f, eta2r = 1.0, dnv.ETA2_REVERSE[(self.pitch, bool(self.ducted))]
-            drive = self.drive or ("azimuth" if self.kind == "azimuth" else "shaft")
+            drive = self.drive or _ACTUATOR_DRIVE.get(self.actuator or "", "azimuth" if self.kind == "azimuth" else "shaft")
         eta_m = dnv.ETA_M[drive]
         fwd = dnv.nominal_thrust(self.diameter, self.power_kw, eta1, eta2f, eta_m)
         rev = dnv.nominal_thrust(self.diameter, self.power_kw, eta1, eta2r, eta_m)
@@ -117,6 +145,21 @@ class Thruster:
 
 
 @dataclass(frozen=True)
+class PowerSource:
+    """A power source (switchboard, generator set, battery) feeding thrusters (DNV-ST-0111 3.12)."""
+
+    name: str
+    capacity_kw: float
+    usable_fraction: float = 0.9
+    thrusters: tuple = ()
+
+    @property
+    def available_kw(self) -> float:
+        """kW the thrusters may draw: capacity × usable fraction."""
+        return self.capacity_kw * self.usable_fraction
+
+
+@dataclass(frozen=True)
 class ThrusterLayout:
     thrusters: tuple
     hull: dict = field(default_factory=dict)
@@ -124,6 +167,12 @@ class ThrusterLayout:
     source: str | None = None
     skegs: tuple = ()                # ((x, y), ...) m: aft-most points of skegs / gondolas (DNV 3.11.5)
     groups_given: bool = True        # False when no thruster has a 'group' key: no redundancy groups
+    power: tuple = ()                # PowerSource, ... ([[power]]); empty: no power limit
+    draught: float | None = None     # the vessel's T (m) when known (base line of the skeg rule), else [hull] T
+
+    def source_of(self, name: str) -> "PowerSource | None":
+        """The power source feeding thruster ``name`` (None: not power-limited)."""
+        return next((p for p in self.power if name in p.thrusters), None)
 
     @property
     def names(self) -> list[str]:
@@ -223,9 +272,83 @@ def parse_thrusters(data: dict, file=None) -> ThrusterLayout:
         thrusters.append(_parse_one(entry, file, row, names))
     layout = ThrusterLayout(tuple(thrusters), dict(data.get("hull", {})), interaction, str(file) if file else None,
                             _parse_skegs(data.get("skeg", []), file),
-                            groups_given=any(isinstance(e, dict) and "group" in e for e in raw))
+                            groups_given=any(isinstance(e, dict) and "group" in e for e in raw),
+                            power=_parse_power(data.get("power", []), thrusters, file))
     _check_geometry(layout, file)
     return layout
+
+
+def _parse_power(raw, thrusters, file) -> tuple:
+    """``[[power]]`` entries: name, capacity_kw, usable_fraction (default 0.9), thrusters (names)."""
+    if not isinstance(raw, list) or any(not isinstance(e, dict) for e in raw):
+        raise ThrusterFileError("power must be a list of [[power]] tables", file=file, column="power",
+                                expected="[[power]] with name, capacity_kw, thrusters")
+    by_name = {t.name: t for t in thrusters}
+    out, fed = [], {}
+    for row, entry in enumerate(raw, start=1):
+        bad = set(entry) - POWER_KEYS
+        if bad:
+            raise ThrusterFileError(f"unknown key(s) in [[power]]: {', '.join(sorted(bad))}", file=file, row=row,
+                                    column=sorted(bad)[0], expected=", ".join(sorted(POWER_KEYS)))
+        for key in ("name", "capacity_kw", "thrusters"):
+            if key not in entry:
+                raise ThrusterFileError(f"[[power]] is missing '{key}'", file=file, row=row, column=key,
+                                        expected="name, capacity_kw (kW) and thrusters (the names it feeds)")
+        name = str(entry["name"])
+        if any(p.name == name for p in out):
+            raise ThrusterFileError(f"duplicate power source name '{name}'", file=file, row=row, column="name",
+                                    expected="unique names")
+        cap = _number(entry["capacity_kw"], file, row, "capacity_kw", positive=True, allow_zero=False)
+        if cap > 1e6:
+            raise ThrusterFileError(f"'capacity_kw' = {cap:g} is beyond any real power plant", file=file, row=row,
+                                    column="capacity_kw", expected="≤ 1e6 kW")
+        frac = _number(entry.get("usable_fraction", 0.9), file, row, "usable_fraction")
+        if not 0.0 < frac <= 1.0:
+            raise ThrusterFileError(f"usable_fraction = {frac:g} out of range", file=file, row=row, column="usable_fraction",
+                                    expected="0 < fraction ≤ 1 (DNV-ST-0111 3.12 reserves 10 %: 0.9)")
+        names = entry["thrusters"]
+        if not isinstance(names, list) or not names or any(not isinstance(n, str) for n in names):
+            raise ThrusterFileError("thrusters must be a non-empty list of thruster names", file=file, row=row,
+                                    column="thrusters", expected='e.g. thrusters = ["BT1", "AZP"]')
+        for n in names:
+            if n not in by_name:
+                raise ThrusterFileError(f"power source '{name}' feeds an unknown thruster '{n}'", file=file, row=row,
+                                        column="thrusters", expected="names of [[thruster]] entries: " + ", ".join(by_name))
+            if n in fed:
+                raise ThrusterFileError(f"thruster '{n}' is fed by two power sources ('{fed[n]}' and '{name}')", file=file,
+                                        row=row, column="thrusters", expected="each thruster on at most one [[power]] source")
+            if by_name[n].power_kw is None:
+                raise ThrusterFileError(f"thruster '{n}' is fed by power source '{name}' but has no power_kw", file=file,
+                                        row=row, column="thrusters",
+                                        expected=f"power_kw (its brake power P_B, kW) on thruster '{n}' for the "
+                                                 "part-load law P = P_B·(T/T_nom)^1.5")
+            fed[n] = name
+        out.append(PowerSource(name, cap, frac, tuple(names)))
+    return tuple(out)
+
+
+def check_extent(layout: ThrusterLayout, length, breadth, force: bool = False, file=None) -> list[str]:
+    """Thrusters and skegs must lie within |x| ≤ 0.6·L, |y| ≤ 0.6·B (L, B in m; None: not checked).
+    Raises :class:`ThrusterFileError` naming the first one outside; with ``force`` returns the messages."""
+    file = file if file is not None else layout.source
+    kx, ky = EXTENT
+    out = []
+    items = [(f"thruster '{t.name}'", k, t.x, t.y) for k, t in enumerate(layout.thrusters, start=1)]
+    items += [(f"skeg {k}", k, x, y) for k, (x, y) in enumerate(layout.skegs, start=1)]
+    for what, row, x, y in items:
+        bad = []
+        if length is not None and abs(x) > kx * float(length):
+            bad.append(f"x = {x:g} m beyond ±{kx:g}·L = ±{kx * float(length):g} m")
+        if breadth is not None and abs(y) > ky * float(breadth):
+            bad.append(f"y = {y:g} m beyond ±{ky:g}·B = ±{ky * float(breadth):g} m")
+        if bad:
+            message = f"{what} lies outside the hull (L = {float(length or 0):g} m, B = {float(breadth or 0):g} m): " + "; ".join(bad)
+            if not force:
+                raise ThrusterFileError(message, file=file, row=row, column="x" if "x =" in bad[0] else "y",
+                                        expected="positions in the body frame (origin midship): |x| ≤ 0.6·L, |y| ≤ 0.6·B; "
+                                                 "or --force (pipeline key force = true)")
+            out.append(message)
+    return out
 
 
 def _parse_skegs(raw, file) -> tuple:
@@ -286,6 +409,8 @@ def _parse_one(entry, file, row, names) -> Thruster:
         if not isinstance(entry["ducted"], bool):
             raise ThrusterFileError("'ducted' must be true or false", file=file, row=row, column="ducted")
         kw["ducted"] = entry["ducted"]
+    if "actuator" in entry:
+        _actuator(entry, kind, kw, file, row)
     for key, allowed in (("pitch", ("fpp", "cpp")), ("inlet", tuple(dnv.ETA2_TUNNEL)), ("drive", tuple(dnv.ETA_M))):
         if key in entry:
             if entry[key] not in allowed:
@@ -340,6 +465,26 @@ def _parse_one(entry, file, row, names) -> Thruster:
                         "profile": rudder.get("profile", "naca"), "nozzle": bool(rudder.get("nozzle", False)),
                         "max_angle_deg": min(float(rudder.get("max_angle_deg", 30.0)), 30.0)}
     return Thruster(**kw)
+
+
+def _actuator(entry, kind, kw, file, row) -> None:
+    """``actuator``: the Table 3-1 row of η1, consistent with the kind and ``ducted``."""
+    act = entry["actuator"]
+    if act not in ACTUATORS:
+        raise ThrusterFileError(f"unknown actuator '{act}'", file=file, row=row, column="actuator",
+                                expected=" | ".join(ACTUATORS) + " (DNV-ST-0111 Table 3-1)")
+    if (kind == "tunnel") != (act == "tunnel"):
+        raise ThrusterFileError(f"actuator '{act}' does not fit kind '{kind}'", file=file, row=row, column="actuator",
+                                expected="'tunnel' for a tunnel thruster and only for it")
+    if act == "ducted":
+        if entry.get("ducted") is False:
+            raise ThrusterFileError("actuator 'ducted' with ducted = false", file=file, row=row, column="actuator",
+                                    expected="ducted = true (or leave it out) with actuator 'ducted'")
+        kw["ducted"] = True
+    elif entry.get("ducted") is True and act in ("open", "pod", "shaft", "cycloidal"):
+        raise ThrusterFileError(f"ducted = true with actuator '{act}' (η1 = {dnv.ETA1[act]:g})", file=file, row=row,
+                                column="actuator", expected="actuator 'ducted' (η1 = 1200) for a ducted unit, or ducted = false")
+    kw["actuator"] = act
 
 
 def generator_directions(layout: ThrusterLayout) -> np.ndarray:

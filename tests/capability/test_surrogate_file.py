@@ -1,4 +1,4 @@
-"""Review fixes: a reproducible saved surrogate (no run timing), its study inputs, checked queries and files."""
+"""The saved surrogate: reproducible (no run timing), its study inputs recorded, checked queries and files."""
 import json
 
 import numpy as np

@@ -1,4 +1,4 @@
-"""Review fixes: no limit is reported beyond the range of the tables and relations behind it."""
+"""No limit is reported beyond the range of the tables and relations behind it (Table 2-1, the wind sea)."""
 import numpy as np
 
 from shipid.capability import dnv_l1

@@ -1,9 +1,9 @@
-"""Review fixes: the resume cache is keyed on the bytes of the input files and every setting."""
+"""The resume cache (OUT/.cases) is keyed on the bytes of the input files and every setting."""
 import json
 import shutil
 
-import pandas as pd
 
+from shipid.capability.outputs import read_table
 from shipid.capability.pipeline import run_capability
 
 from conftest import CONTAINER_THRUSTERS, ROOT
@@ -21,14 +21,14 @@ def test_changed_vessel_file_is_recomputed(tmp_path):
     shutil.copy(VESSEL, vessel)
     out = tmp_path / "out"
     run_capability(_opts(vessel), tmp_path, out, progress=False)
-    first = pd.read_csv(out / "capability.csv")["max_wind"].to_numpy()
+    first = read_table(out / "capability.csv")["max_wind"].to_numpy()
     data = json.loads(vessel.read_text())
     for name, coef in data["coefficients"].items():
         if coef.get("group") != "added mass" and isinstance(coef.get("value"), (int, float)):
             coef["value"] = coef["value"] * 4.0        # a much stronger hull: the current loads change
     vessel.write_text(json.dumps(data))
     run_capability(_opts(vessel), tmp_path, out, progress=False)
-    second = pd.read_csv(out / "capability.csv")["max_wind"].to_numpy()
+    second = read_table(out / "capability.csv")["max_wind"].to_numpy()
     assert len(first) == len(second) == 8
     assert (abs(first - second) > 0.05).any(), (first, second)
     assert len(list((out / ".cases").glob("*.json"))) == 2

@@ -1,4 +1,4 @@
-"""Review fixes: the layout check tests the positive cone (each of ±X, ±Y, ±N), not only the linear span."""
+"""The layout check tests the positive cone (each of ±X, ±Y, ±N can be pushed), not only the linear span."""
 import pytest
 
 from shipid.errors import ThrusterFileError

@@ -1,9 +1,10 @@
-"""Review fixes: loads.csv states its dynamic factor; no group keys means no redundancy groups (C, D = NA)."""
+"""loads.csv states its dynamic factor; no group keys means no redundancy groups (C, D = NA)."""
 import json
 
 import numpy as np
 import pandas as pd
 
+from shipid.capability.outputs import read_table
 from shipid.capability.pipeline import run_capability
 from shipid.thrusters import parse_thrusters
 from shipid.thrusters.cases import failure_cases
@@ -15,7 +16,7 @@ def test_loads_table_states_the_dynamic_factor(tmp_path):
     out = tmp_path / "out"
     run_capability({"thrusters": str(CONTAINER_THRUSTERS), "current_model": "dnv", "step_deg": 90.0, "currents": [0.5],
                     "dynamic_factor": 1.3}, tmp_path, out, progress=False)
-    loads = pd.read_csv(out / "loads.csv")
+    loads = read_table(out / "loads.csv")
     assert (loads["dynamic_factor"] == 1.3).all()
     for ax in "XYN":
         parts = loads[f"{ax}_wind"] + loads[f"{ax}_wave"] + loads[f"{ax}_current"]

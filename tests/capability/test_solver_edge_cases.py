@@ -1,4 +1,4 @@
-"""Review fixes: facet-parallel paths, degenerate sets (failure cases), enormous thrusts."""
+"""Limit solver edge cases: facet-parallel paths, degenerate sets (failure cases), enormous thrusts."""
 import math
 
 import numpy as np
@@ -64,9 +64,9 @@ def test_failure_leaving_only_tunnels_is_reported(tmp_path):
     out = tmp_path / "out"
     run_capability({"thrusters": str(path), "current_model": "dnv", "currents": [0.0, 0.5], "step_deg": 45.0,
                     "failures": True}, tmp_path, out, progress=False)
-    import pandas as pd
+    from shipid.capability.outputs import read_table
 
-    cap = pd.read_csv(out / "capability.csv")
+    cap = read_table(out / "capability.csv")
     grp = cap[cap["case"] == "fail group A"]
     assert len(grp) == 16
     head = grp[grp["direction_deg"] == 0.0].set_index("current")

@@ -1,4 +1,4 @@
-"""Review fixes: one typed validation pass over the pipeline keys and the CLI flags."""
+"""One typed validation pass over the [capability] pipeline keys and the CLI flags."""
 import pytest
 
 from shipid.capability.options import validate_options
