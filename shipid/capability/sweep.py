@@ -12,9 +12,8 @@ import numpy as np
 import pandas as pd
 
 from shipid.capability import dnv_l1
-from shipid.capability.limits import limiting_details, solve_polynomial, solve_scan
+from shipid.capability.exits import general_limits, holds, limiting_dof, polynomial_limits
 from shipid.execute import run_tasks, single_threaded_blas, task_key
-from shipid.thrusters.attainable import AttainableSet
 from shipid.thrusters.cases import Case, case_shapes, failure_cases
 
 __all__ = ["CapabilityStudy", "CapabilityResult", "run_case", "run_study"]
@@ -52,74 +51,87 @@ class CapabilityResult:
     summary: dict
 
 
-def _rows_details(study, shapes, aset, case, current, theta_deg, v, v_up, demand_at, combos, rows, alloc, loads):
-    """Tables at the limit for one current: rows of capability, allocation and loads."""
+def _rows_details(study, shapes, case, current, theta_deg, lim, rows, alloc, loads):
+    """Tables at the limit for one current (arrays over headings): rows of capability, allocation, loads."""
     env = study.environment
-    for k, th in enumerate(theta_deg):
-        speed = max(float(v[k]), 0.0)
-        row = {"case": case.name, "kind": case.kind, "current": float(current[k]), "direction_deg": float(th),
-               "max_wind": round(speed, 4), "max_wind_upper": round(max(float(v_up[k]), 0.0), 4),
-               "holds_without_wind": bool(v[k] >= 0)}
-        hs, _ = _sea(study, speed)
-        row["hs"] = round(float(hs), 4)
+    v = lim.v
+    speed = np.maximum(v, 0.0)
+    top = min(study.v_max, dnv_l1.TABLE_WIND_MAX) if study.method == "dnv-l1" else study.v_max
+    th = np.radians(theta_deg)
+    hs = _sea(study, speed)
+    dofs = limiting_dof(lim.normal, study.length)
+    comp = _components(study, th, current, speed) if study.details else {}
+    util = np.stack([sh.utilisation(lim.forces[:, t]) for t, sh in enumerate(shapes)], axis=1) if shapes else \
+        np.zeros((len(v), 0))
+    for k, direction in enumerate(theta_deg):
+        row = {"case": case.name, "kind": case.kind, "current": float(current[k]), "direction_deg": float(direction),
+               "max_wind": round(float(speed[k]), 4), "max_wind_upper": round(max(float(lim.v_upper[k]), 0.0), 4),
+               "holds_without_wind": bool(v[k] >= 0), "hs": round(float(hs[k]), 4)}
         if study.method == "dnv-l1":
             # the search stops at Table 2-1's last row: the limit is at or above that environment
             row["capped"] = bool(v[k] >= dnv_l1.TABLE_WIND_MAX - 1e-9)
-        elif study.environment.waves == "wind-sea":
+        elif env.waves == "wind-sea":
             # beyond Beaufort 11 the wind-sea relation Hs = 0.21 V²/g is extrapolated
-            row["beyond_range"] = bool(speed > dnv_l1.TABLE_WIND_MAX + 1e-9)
+            row["beyond_range"] = bool(speed[k] > dnv_l1.TABLE_WIND_MAX + 1e-9)
         if study.details and v[k] >= 0:
-            tau, beta = demand_at(np.array([np.radians(th)]), np.array([speed]), k)
-            forces, util, dof, _ = limiting_details(shapes, aset, tau[0], beta[0] if beta is not None else None, study.length,
-                                                    None if combos is None else int(combos[k]))
-            if v[k] >= (min(study.v_max, dnv_l1.TABLE_WIND_MAX) if study.method == "dnv-l1" else study.v_max) - 1e-9:
-                dof = "none"
-            row["limiting_dof"] = dof
-            if forces is not None:
-                sat = [sh.name for sh, u in zip(shapes, util) if u >= 0.995]
-                row["limiting_thrusters"] = " ".join(sat)
-                for sh, f, u in zip(shapes, forces, util):
-                    alloc.append({"case": case.name, "current": row["current"], "direction_deg": float(th),
-                                  "max_wind": row["max_wind"], "thruster": sh.name, "fx": float(f[0]), "fy": float(f[1]),
-                                  "thrust": float(np.hypot(*f)),
-                                  "thrust_direction_deg": float(np.degrees(np.arctan2(f[1], f[0])) % 360.0),
-                                  "utilisation_pct": float(100.0 * u), "saturated": bool(u >= 0.995)})
-            comp = _components(study, np.radians(th), current[k], speed)
+            row["limiting_dof"] = "none" if v[k] >= top - 1e-9 else str(dofs[k])
+            sat = [sh.name for sh, u in zip(shapes, util[k]) if u >= 0.995]
+            row["limiting_thrusters"] = " ".join(sat)
+            for t, sh in enumerate(shapes):
+                f = lim.forces[k, t]
+                alloc.append({"case": case.name, "current": row["current"], "direction_deg": float(direction),
+                              "max_wind": row["max_wind"], "thruster": sh.name, "fx": float(f[0]), "fy": float(f[1]),
+                              "thrust": float(np.hypot(*f)),
+                              "thrust_direction_deg": float(np.degrees(np.arctan2(f[1], f[0])) % 360.0),
+                              "utilisation_pct": float(100.0 * util[k, t]), "saturated": bool(util[k, t] >= 0.995)})
             # components and *_sum without, *_total with the dynamic factor (the load the thrusters must hold)
-            lrow = {"case": case.name, "current": row["current"], "direction_deg": float(th), "max_wind": row["max_wind"],
-                    "hs": row["hs"], "dynamic_factor": float(env.dynamic_factor)}
+            lrow = {"case": case.name, "current": row["current"], "direction_deg": float(direction),
+                    "max_wind": row["max_wind"], "hs": row["hs"], "dynamic_factor": float(_dynamic_factor(study))}
             for name, vec in comp.items():
-                for axis, val in zip(("X", "Y", "N"), vec):
+                for axis, val in zip(("X", "Y", "N"), vec[k]):
                     lrow[f"{axis}_{name}"] = float(val)
             loads.append(lrow)
         rows.append(row)
 
 
+def _dynamic_factor(study):
+    return dnv_l1.DYNAMIC_FACTOR if study.method == "dnv-l1" else study.environment.dynamic_factor
+
+
 def _sea(study, speed):
+    """Hs (M,) at wind speeds ``speed`` (M,)."""
     if study.method == "dnv-l1":
-        hs, tp, _ = dnv_l1.table_environment(speed)
-        return float(hs), float(tp)
-    hs, tp = study.environment.sea(np.array([speed]))
-    return float(hs[0]), float(tp[0])
+        hs, _, _ = dnv_l1.table_environment(speed)
+        return np.asarray(hs, float)
+    hs, _ = study.environment.sea(np.asarray(speed, float))
+    return np.asarray(hs, float)
 
 
 def _components(study, theta, vc, speed):
+    """Load components (M, 3) at the limit, their sum and the total with the dynamic factor."""
     env = study.environment
-    th = np.array([theta])
     if study.method == "dnv-l1":
-        hs, tp, vc = dnv_l1.table_environment(np.array([speed]))
-        comp = {"wind": env.wind.load(th, np.array([speed]))[0], "wave": env.drift.load(th, hs, tp)[0],
-                "current": env.current_load(th, vc)[0]}
+        hs, tp, vct = dnv_l1.table_environment(speed)
+        comp = {"wind": env.wind.load(theta, speed), "wave": env.drift.load(theta, hs, tp),
+                "current": env.current_load(theta, vct)}
     else:
-        comp = {k: v[0] for k, v in env.components(th, vc, np.array([speed])).items()}
+        comp = env.components(theta, vc, speed)
     total = sum(comp.values())
-    return {**comp, "sum": total, "total": total * env.dynamic_factor}
+    return {**comp, "sum": total, "total": total * _dynamic_factor(study)}
 
 
 def run_case(task: dict) -> dict:
     """Compute one thruster case over all headings (and currents): the unit of work of a sweep."""
     with single_threaded_blas():
         return _run_case(task)
+
+
+def _split(lim, n):
+    """CaseLimits over n stacked blocks of headings -> list of n CaseLimits."""
+    from shipid.capability.exits import CaseLimits
+
+    parts = [np.array_split(a, n) for a in (lim.v, lim.v_upper, lim.forces, lim.normal)]
+    return [CaseLimits(*(p[i] for p in parts), lim.nodes, lim.levels) for i in range(n)]
 
 
 def _run_case(task: dict) -> dict:
@@ -129,61 +141,61 @@ def _run_case(task: dict) -> dict:
     theta = np.radians(theta_deg)
     env = study.environment
     rows, alloc, loads = [], [], []
+    m = len(theta)
     if study.method == "cppp":
+        shapes = case_shapes(study.layout, case, "cppp", 128)
+        currents = np.repeat(np.asarray(study.currents, float), m)
+        th_all = np.tile(theta, len(study.currents))
         if env.polynomial:
             paths = [env.path(theta, vc) for vc in study.currents]
-            shapes, aset, v_in, v_out, combos = solve_polynomial(study.layout, case, "cppp", paths, study.tol, study.v_max)
+            c, w, d = (np.concatenate([p[i] for p in paths]) for i in range(3))
+            tab, lim = polynomial_limits(shapes, c, w, d, study.v_max, study.length)
         else:
-            shapes = case_shapes(study.layout, case, "cppp", 256)
-            aset = AttainableSet(shapes)
-            v_in, v_out = [], []
-            for vc in study.currents:
-                def demand(v, th, vc=vc):
-                    return -env.loads_at(th, vc, v), None
-                v_in.append(solve_scan(aset, demand, theta, study.tol, study.v_max))
-                v_out.append(solve_scan(aset, demand, theta, study.tol, study.v_max, outer=True))
-            v_in, v_out = np.array(v_in), np.array(v_out)
-            combos = None
-        for i, vc in enumerate(study.currents):
-            def demand_at(th, v, k, vc=vc):
-                return -env.loads_at(th, vc, v), None
-            _rows_details(study, shapes, aset, case, np.full(len(theta), vc), theta_deg, v_in[i], v_out[i],
-                          demand_at, None if combos is None else combos[i], rows, alloc, loads)
+            rows_idx = np.arange(len(th_all))
+            tab, lim = general_limits(shapes, _StackedDemand(env, th_all, currents), rows_idx, study.v_max, study.length)
+        for i, part in enumerate(_split(lim, len(study.currents))):
+            _rows_details(study, shapes, case, np.full(m, study.currents[i]), theta_deg, part, rows, alloc, loads)
     else:
-        shapes = case_shapes(study.layout, case, "dnv-l1", 256)
-        aset = AttainableSet(shapes)
+        shapes = case_shapes(study.layout, case, "dnv-l1", 128)
         names = [sh.name for sh in shapes]
 
-        def demand(v, th=theta):
+        def demand(v, th):
             hs, tp, vc = dnv_l1.table_environment(v)
             load = env.wind.load(th, v) + env.drift.load(th, hs, tp) + env.current_load(th, vc)
             beta = dnv_l1.ventilation_beta(study.layout, names, study.length, hs, tp, th)
             return -dnv_l1.DYNAMIC_FACTOR * load, beta
 
         v_top = min(study.v_max, dnv_l1.TABLE_WIND_MAX)          # no extrapolation beyond Table 2-1
-        v_in = solve_scan(aset, demand, theta, study.tol, v_top)
-        v_out = solve_scan(aset, demand, theta, study.tol, v_top, outer=True)
+        tab, lim = general_limits(shapes, demand, theta, v_top, study.length)
         # DP numbers: the table rows themselves, each lower number balancing too
-        table = dnv_l1.TABLE_2_1
-        ok_all = np.ones(len(theta), bool)
-        dp = np.zeros(len(theta), int)
-        for bf, v, hs, tp, vc in table[1:]:
-            m = len(theta)
-            load = env.wind.load(theta, np.full(m, v)) + env.drift.load(theta, np.full(m, hs), np.full(m, tp)) \
-                + env.current_load(theta, np.full(m, vc))
-            beta = dnv_l1.ventilation_beta(study.layout, names, study.length, np.full(m, hs), np.full(m, tp), theta)
-            ok_all &= aset.contains(-dnv_l1.DYNAMIC_FACTOR * load, beta)
-            dp = np.where(ok_all, int(bf), dp)
-
-        def demand_at(th, v, k):
-            return demand(v, th)
-        _, _, vcs = dnv_l1.table_environment(np.maximum(v_in, 0.0))
+        table = dnv_l1.TABLE_2_1[1:]
+        nb = len(table)
+        th_b = np.tile(theta, nb)
+        v_b, hs_b, tp_b, vc_b = (np.repeat(table[:, j], m) for j in (1, 2, 3, 4))
+        tau_b = -dnv_l1.DYNAMIC_FACTOR * (env.wind.load(th_b, v_b) + env.drift.load(th_b, hs_b, tp_b)
+                                          + env.current_load(th_b, vc_b))
+        beta_b = dnv_l1.ventilation_beta(study.layout, names, study.length, hs_b, tp_b, th_b)
+        ok = holds(tab, tau_b, beta_b).reshape(nb, m)
+        ok_all = np.cumprod(ok, axis=0).astype(bool)
+        dp = np.where(ok_all, table[:, 0:1].astype(int), 0).max(axis=0)
+        _, _, vcs = dnv_l1.table_environment(np.maximum(lim.v, 0.0))
         start = len(rows)
-        _rows_details(study, shapes, aset, case, vcs, theta_deg, v_in, v_out, demand_at, None, rows, alloc, loads)
+        _rows_details(study, shapes, case, vcs, theta_deg, lim, rows, alloc, loads)
         for r, n in zip(rows[start:], dp):
             r["dp_number"] = int(n)
     return {"case": case.name, "kind": case.kind, "failed": sorted(case.failed), "rows": rows,
-            "allocation": alloc, "loads": loads, "n_facets": aset.n_facets, "n_combinations": len(aset.combos)}
+            "allocation": alloc, "loads": loads, "n_nodes": int(lim.nodes), "n_levels": int(lim.levels)}
+
+
+class _StackedDemand:
+    """demand(V, row index) for rows of (heading, current): the solver passes row numbers as 'theta'."""
+
+    def __init__(self, env, theta, currents):
+        self.env, self.theta, self.currents = env, np.asarray(theta), np.asarray(currents)
+
+    def __call__(self, v, rows):
+        rows = np.asarray(rows).astype(np.int64)
+        return -self.env.loads_at(self.theta[rows], self.currents[rows], v), None
 
 
 def _summary(study, cap: pd.DataFrame, cases) -> dict:
@@ -251,6 +263,25 @@ def _env_settings(env) -> dict:
     return out
 
 
+def _solver_code_hash() -> str:
+    """Hash of the modules a case's numbers come from: a resumed sweep never mixes results of two versions
+    of the solver, even between releases."""
+    import hashlib
+    from pathlib import Path
+
+    import shipid
+
+    base = Path(shipid.__file__).resolve().parent
+    h = hashlib.sha256()
+    for rel in ("capability/sweep.py", "capability/exits.py", "capability/dnv_l1.py", "thrusters/path_limit.py",
+                "thrusters/convex_pieces.py", "thrusters/regions.py", "thrusters/cases.py", "thrusters/dnv.py"):
+        try:
+            h.update((base / rel).read_bytes())
+        except OSError:
+            h.update(rel.encode())
+    return h.hexdigest()
+
+
 def study_key(study: CapabilityStudy) -> str:
     """SHA-256 of everything a study's results depend on: input files' bytes, settings, version."""
     import hashlib
@@ -265,7 +296,8 @@ def study_key(study: CapabilityStudy) -> str:
                "env": _env_settings(study.environment), "method": study.method,
                "currents": [repr(float(c)) for c in study.currents], "headings": [repr(float(x)) for x in study.directions()],
                "failures": study.failures, "tol": repr(study.tol), "v_max": repr(study.v_max),
-               "length": repr(study.length), "details": study.details, "version": shipid.__version__}
+               "length": repr(study.length), "details": study.details, "version": shipid.__version__,
+               "code": _solver_code_hash()}
     text = json.dumps(payload, sort_keys=True, default=repr)
     return hashlib.sha256(text.encode("utf-8")).hexdigest()
 
@@ -282,5 +314,6 @@ def run_study(study: CapabilityStudy, scheduler=None, cache_dir=None, progress=T
     alloc = pd.DataFrame([r for res in results for r in res["allocation"]])
     loads = pd.DataFrame([r for res in results for r in res["loads"]])
     summary = _summary(study, cap, cases)
-    summary["solver"] = {res["case"]: {"facets": res["n_facets"], "combinations": res["n_combinations"]} for res in results}
+    summary["solver"] = {res["case"]: {"barrier_problems": res["n_nodes"], "branch_levels": res["n_levels"]}
+                         for res in results}
     return CapabilityResult(cap, alloc, loads, summary)

@@ -54,7 +54,8 @@ class ThrusterShape:
         force = np.asarray(force, float)
         mag = np.hypot(force[..., 0], force[..., 1])
         phi = np.arctan2(force[..., 1], force[..., 0])
-        r = self.radius(phi)
+        # a force on the edge of a forbidden sector (to rounding, 1e-6 rad) has that edge's radius
+        r = np.maximum(self.radius(phi), np.maximum(self.radius(phi + 1e-6), self.radius(phi - 1e-6)))
         return np.where(mag > 1e-9 * max(self.t_forward, 1.0), mag / np.maximum(r, 1e-300), 0.0)
 
     def generalised(self) -> np.ndarray:
