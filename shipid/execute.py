@@ -83,7 +83,7 @@ def run_tasks(fn: Callable, tasks: Iterable, scheduler: str | None = None, progr
     def done(i, value):
         results[i] = value
         if cache is not None:
-            atomic_write_json(cache / f"{keys[i]}.json", value)
+            atomic_write_json(cache / f"{keys[i]}.json", value, indent=None)   # the C encoder: 10x faster
         if bar is not None:
             bar.update(1)
 

@@ -21,7 +21,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from shipid.thrusters.convex_pieces import piece_tables
-from shipid.thrusters.path_limit import GAP, solve_paths
+from shipid.thrusters.path_limit import GAP, PolyPath, TablePath, solve_paths
 
 __all__ = ["CaseLimits", "polynomial_limits", "general_limits", "holds", "limiting_dof", "DOF_NAMES"]
 
@@ -51,13 +51,13 @@ def holds(tab, tau, beta=None) -> np.ndarray:
     tau = np.atleast_2d(np.asarray(tau, float)) * _units(tab)
     m, t = len(tau), len(tab.n_pieces)
     beta = np.ones((m, t)) if beta is None else np.broadcast_to(np.asarray(beta, float), (m, t))
-    zero = np.zeros((m, t))
-
-    def path(rows, x):
-        return x[:, None] * tau[rows], tau[rows], beta[rows], zero[rows]
-
-    sol = solve_paths(tab, path, m, 2.0)
-    return np.nan_to_num(sol.x, nan=-1.0) >= 1.0 - 1e-7
+    out = np.ones(m, bool)                         # no load (no current): held
+    todo = np.flatnonzero(np.abs(tau).max(axis=1) > 0)
+    if todo.size:
+        path = PolyPath(np.zeros_like(tau[todo]), tau[todo], np.zeros_like(tau[todo]), beta[todo])
+        sol = solve_paths(tab, path, todo.size, 2.0)
+        out[todo] = np.nan_to_num(sol.x, nan=-1.0) >= 1.0 - 1e-7
+    return out
 
 
 def _bracket(v, v_max):
@@ -72,11 +72,7 @@ def polynomial_limits(shapes, c, w, d, v_max, length=None) -> tuple:
     s0 = v_max ** 2
     cc, ww, dd = -np.asarray(c) * u, -np.asarray(w) * u * s0, -np.asarray(d) * u * s0 * s0
     m, t = len(cc), len(shapes)
-    ones, zero = np.ones((m, t)), np.zeros((m, t))
-
-    def path(rows, x):
-        xx = x[:, None]
-        return cc[rows] + xx * ww[rows] + xx * xx * dd[rows], ww[rows] + 2.0 * xx * dd[rows], ones[rows], zero[rows]
+    path = PolyPath(cc, ww, dd, np.ones((m, t)))
 
     start = holds(tab, -np.asarray(c))
     sol = solve_paths(tab, path, m, _XBOX)
@@ -90,32 +86,27 @@ def polynomial_limits(shapes, c, w, d, v_max, length=None) -> tuple:
     return tab, CaseLimits(v, np.minimum(v_up, v_max), sol.forces, sol.normal, sol.nodes, sol.levels)
 
 
-def general_limits(shapes, demand, theta, v_max, length=None, dv=1e-4) -> tuple:
+def general_limits(shapes, demand, theta, v_max, length=None, dv=0.04) -> tuple:
     """Limits on τ(V) = ``demand(V, θ) -> (load the thrusters must deliver (M, 3), β (M, T) or None)``.
 
+    The path is tabulated every ``dv`` m/s up to 1.25 v_max (one vectorised call of ``demand``) and taken
+    linear in between: the error in V is of order dv²/(4V) relative, far below the tolerance.
     Returns (tables, CaseLimits); V = −1 where not even V = 0 is held.
     """
     tab = piece_tables(shapes, length)
     u = _units(tab)
     theta = np.asarray(theta, float)
     m, t = len(theta), len(shapes)
-    ones = np.ones((m, t))
-
-    def ev(rows, v):
-        tau, beta = demand(v, theta[rows])
-        return np.asarray(tau) * u, (ones[rows] if beta is None else np.asarray(beta, float))
-
-    def path(rows, x):
-        v = x * v_max
-        h = dv * np.where(v > dv, 1.0, 0.5)
-        t1, b1 = ev(rows, v + h)
-        t0, b0 = ev(rows, np.maximum(v - h, 0.0))
-        tau, beta = ev(rows, v)
-        span = ((v + h) - np.maximum(v - h, 0.0))[:, None] / v_max
-        return tau, (t1 - t0) / span, beta, (b1 - b0) / span
-
-    tau0, beta0 = demand(np.zeros(m), theta)
-    start = holds(tab, tau0, beta0)
+    top = _XBOX
+    nodes = int(np.ceil(top * v_max / dv)) + 1
+    speeds = np.linspace(0.0, top * v_max, nodes)
+    vv = np.broadcast_to(speeds[None, :], (m, nodes)).ravel()
+    tt = np.broadcast_to(theta[:, None], (m, nodes)).ravel()
+    tau, beta = demand(vv, tt)
+    tau = (np.asarray(tau, float) * u).reshape(m, nodes, 3)
+    beta = np.ones((m, 1, t)) if beta is None else np.asarray(beta, float).reshape(m, nodes, t)
+    path = TablePath(tau, beta, top)
+    start = holds(tab, tau[:, 0] / u, beta[:, 0])
     sol = solve_paths(tab, path, m, _XBOX)
     x = np.clip(np.nan_to_num(sol.x, nan=0.0), 0.0, 1.0)
     v = np.where(start, x * v_max, -1.0)

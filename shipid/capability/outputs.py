@@ -116,6 +116,44 @@ def apply_ranges(cap: pd.DataFrame, method: str, waves) -> tuple[pd.DataFrame, s
     return cap, note
 
 
+def csv_text(frame) -> str:
+    """``frame.to_csv(index=False, float_format="%.6g")``, the same text, ~10× faster on the large tables
+    (one C-level ``%`` per row instead of pandas' per-value formatting); NaN is written empty."""
+    import io
+
+    cols = list(frame.columns)
+    if not len(frame) or not cols:
+        return frame.to_csv(index=False, float_format="%.6g")
+    parts, data = [], []
+    for c in cols:
+        v = frame[c]
+        if v.dtype.kind == "f" and not v.isna().any():
+            parts.append("%.6g")
+            data.append(v.to_numpy())
+        elif v.dtype.kind in "iub":
+            parts.append("%s")
+            data.append(v.to_numpy())
+        else:
+            parts.append("%s")
+            if v.dtype.kind == "f":
+                data.append(np.array(["" if x != x else "%.6g" % x for x in v.to_numpy()], dtype=object))
+            else:
+                data.append(v.astype(object).where(v.notna(), "").map(_csv_field).to_numpy())
+    fmt = ",".join(parts)
+    buf = io.StringIO()
+    buf.write(",".join(_csv_field(str(c)) for c in cols) + "\n")
+    buf.write("\n".join(fmt % row for row in zip(*data)))
+    buf.write("\n")
+    return buf.getvalue()
+
+
+def _csv_field(x):
+    s = str(x)
+    if any(ch in s for ch in ',"\n\r'):
+        return '"' + s.replace('"', '""') + '"'
+    return s
+
+
 def write_tables(result, out_dir) -> list[Path]:
     """Write the tables of ``result`` into ``out_dir`` (each file atomically, units in the headers);
     returns the paths."""
@@ -123,6 +161,6 @@ def write_tables(result, out_dir) -> list[Path]:
     paths = []
     for name, frame in (("capability.csv", result.capability), ("allocation.csv", result.allocation),
                         ("loads.csv", result.loads)):
-        paths.append(atomic_write_text(out / name, with_units(frame).to_csv(index=False, float_format="%.6g")))
+        paths.append(atomic_write_text(out / name, csv_text(with_units(frame))))
     paths.append(atomic_write_json(out / "summary.json", result.summary))
     return paths

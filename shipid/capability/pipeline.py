@@ -219,9 +219,9 @@ def run_capability(opts: dict, base_dir, out_dir, progress=True, source=None, gi
         title = opts.get("title") or f"{study.label.get('vessel') or 'vessel'} — {method}"
         with atomic_directory(target) as tmp:
             write_tables(result, tmp)
-            write_figures(result, tmp, title)
+            figures = write_figures(result, tmp, title)
             report = HtmlReport(f"DP capability: {title}")
-            add_section(report, result, surrogate=surrogate)
+            add_section(report, result, surrogate=surrogate, figure_files=figures)
             report.write(tmp / "report.html")
             if surrogate is not None:
                 model.save(tmp / "surrogate.json")

@@ -52,46 +52,76 @@ class CapabilityResult:
 
 
 def _rows_details(study, shapes, case, current, theta_deg, lim, rows, alloc, loads):
-    """Tables at the limit for one current (arrays over headings): rows of capability, allocation, loads."""
+    """Tables at the limit for one current, as columns (arrays over headings): appends one dict of columns
+    each to ``rows`` (capability), ``alloc`` and ``loads``."""
     env = study.environment
-    v = lim.v
+    v = np.asarray(lim.v, float)
+    m = len(v)
     speed = np.maximum(v, 0.0)
     top = min(study.v_max, dnv_l1.TABLE_WIND_MAX) if study.method == "dnv-l1" else study.v_max
     th = np.radians(theta_deg)
     hs = _sea(study, speed)
-    dofs = limiting_dof(lim.normal, study.length)
-    comp = _components(study, th, current, speed) if study.details else {}
-    util = np.stack([sh.utilisation(lim.forces[:, t]) for t, sh in enumerate(shapes)], axis=1) if shapes else \
-        np.zeros((len(v), 0))
-    for k, direction in enumerate(theta_deg):
-        row = {"case": case.name, "kind": case.kind, "current": float(current[k]), "direction_deg": float(direction),
-               "max_wind": round(float(speed[k]), 4), "max_wind_upper": round(max(float(lim.v_upper[k]), 0.0), 4),
-               "holds_without_wind": bool(v[k] >= 0), "hs": round(float(hs[k]), 4)}
-        if study.method == "dnv-l1":
-            # the search stops at Table 2-1's last row: the limit is at or above that environment
-            row["capped"] = bool(v[k] >= dnv_l1.TABLE_WIND_MAX - 1e-9)
-        elif env.waves == "wind-sea":
-            # beyond Beaufort 11 the wind-sea relation Hs = 0.21 V²/g is extrapolated
-            row["beyond_range"] = bool(speed[k] > dnv_l1.TABLE_WIND_MAX + 1e-9)
-        if study.details and v[k] >= 0:
-            row["limiting_dof"] = "none" if v[k] >= top - 1e-9 else str(dofs[k])
-            sat = [sh.name for sh, u in zip(shapes, util[k]) if u >= 0.995]
-            row["limiting_thrusters"] = " ".join(sat)
-            for t, sh in enumerate(shapes):
-                f = lim.forces[k, t]
-                alloc.append({"case": case.name, "current": row["current"], "direction_deg": float(direction),
-                              "max_wind": row["max_wind"], "thruster": sh.name, "fx": float(f[0]), "fy": float(f[1]),
-                              "thrust": float(np.hypot(*f)),
-                              "thrust_direction_deg": float(np.degrees(np.arctan2(f[1], f[0])) % 360.0),
-                              "utilisation_pct": float(100.0 * util[k, t]), "saturated": bool(util[k, t] >= 0.995)})
-            # components and *_sum without, *_total with the dynamic factor (the load the thrusters must hold)
-            lrow = {"case": case.name, "current": row["current"], "direction_deg": float(direction),
-                    "max_wind": row["max_wind"], "hs": row["hs"], "dynamic_factor": float(_dynamic_factor(study))}
-            for name, vec in comp.items():
-                for axis, val in zip(("X", "Y", "N"), vec[k]):
-                    lrow[f"{axis}_{name}"] = float(val)
-            loads.append(lrow)
-        rows.append(row)
+    held = v >= 0
+    current = np.asarray(current, float)
+    name = np.full(m, case.name, dtype=object)
+    max_wind = np.round(speed, 4)
+    row = {"case": name, "kind": np.full(m, case.kind, dtype=object), "current": current,
+           "direction_deg": np.asarray(theta_deg, float), "max_wind": max_wind,
+           "max_wind_upper": np.round(np.maximum(lim.v_upper, 0.0), 4), "holds_without_wind": held,
+           "hs": np.round(hs, 4)}
+    if study.method == "dnv-l1":
+        # the search stops at Table 2-1's last row: the limit is at or above that environment
+        row["capped"] = v >= dnv_l1.TABLE_WIND_MAX - 1e-9
+    elif env.waves == "wind-sea":
+        # beyond Beaufort 11 the wind-sea relation Hs = 0.21 V²/g is extrapolated
+        row["beyond_range"] = speed > dnv_l1.TABLE_WIND_MAX + 1e-9
+    if study.details:
+        util = np.stack([sh.utilisation(lim.forces[:, t]) for t, sh in enumerate(shapes)], axis=1) if shapes else \
+            np.zeros((m, 0))
+        dofs = limiting_dof(lim.normal, study.length).astype(object)
+        dofs[v >= top - 1e-9] = "none"
+        dofs[~held] = np.nan
+        row["limiting_dof"] = dofs
+        sat = util >= 0.995
+        names = np.array([sh.name for sh in shapes], dtype=object)
+        lt = np.array([" ".join(names[s]) for s in sat], dtype=object) if shapes else np.full(m, "", dtype=object)
+        lt[~held] = np.nan
+        row["limiting_thrusters"] = lt
+        k = np.flatnonzero(held)
+        nt = len(shapes)
+        f = lim.forces[k]                                                   # (h, T, 2)
+        alloc.append({"case": np.full(k.size * nt, case.name, dtype=object), "current": np.repeat(current[k], nt),
+                      "direction_deg": np.repeat(row["direction_deg"][k], nt), "max_wind": np.repeat(max_wind[k], nt),
+                      "thruster": np.tile(names, k.size), "fx": f[..., 0].ravel(), "fy": f[..., 1].ravel(),
+                      "thrust": np.hypot(f[..., 0], f[..., 1]).ravel(),
+                      "thrust_direction_deg": (np.degrees(np.arctan2(f[..., 1], f[..., 0])) % 360.0).ravel(),
+                      "utilisation_pct": (100.0 * util[k]).ravel(), "saturated": sat[k].ravel()})
+        # components and *_sum without, *_total with the dynamic factor (the load the thrusters must hold)
+        comp = _components(study, th[k], current[k], speed[k])
+        lrow = {"case": name[k], "current": current[k], "direction_deg": row["direction_deg"][k],
+                "max_wind": max_wind[k], "hs": row["hs"][k], "dynamic_factor": np.full(k.size, float(_dynamic_factor(study)))}
+        for cname, vec in comp.items():
+            for axis, j in zip(("X", "Y", "N"), range(3)):
+                lrow[f"{axis}_{cname}"] = np.asarray(vec)[:, j]
+        loads.append(lrow)
+    rows.append(row)
+
+
+def _columns(parts) -> dict:
+    """Concatenate dicts of column arrays into one dict of plain lists (JSON for the resume cache)."""
+    if not parts:
+        return {}
+    keys = list(parts[0])
+    for p in parts[1:]:
+        keys += [k for k in p if k not in keys]
+    out = {}
+    for key in keys:
+        cols = [np.asarray(p[key]) if key in p else np.full(len(next(iter(p.values()))), np.nan, dtype=object)
+                for p in parts]
+        col = np.concatenate([c.astype(object) if c.dtype == object else c for c in cols]) if len(cols) > 1 else cols[0]
+        out[key] = [None if (isinstance(x, float) and x != x) else x for x in col.tolist()] if col.dtype == object \
+            else col.tolist()
+    return out
 
 
 def _dynamic_factor(study):
@@ -179,12 +209,10 @@ def _run_case(task: dict) -> dict:
         ok_all = np.cumprod(ok, axis=0).astype(bool)
         dp = np.where(ok_all, table[:, 0:1].astype(int), 0).max(axis=0)
         _, _, vcs = dnv_l1.table_environment(np.maximum(lim.v, 0.0))
-        start = len(rows)
         _rows_details(study, shapes, case, vcs, theta_deg, lim, rows, alloc, loads)
-        for r, n in zip(rows[start:], dp):
-            r["dp_number"] = int(n)
-    return {"case": case.name, "kind": case.kind, "failed": sorted(case.failed), "rows": rows,
-            "allocation": alloc, "loads": loads, "n_nodes": int(lim.nodes), "n_levels": int(lim.levels)}
+        rows[-1]["dp_number"] = dp.astype(np.int64)
+    return {"case": case.name, "kind": case.kind, "failed": sorted(case.failed), "rows": _columns(rows),
+            "allocation": _columns(alloc), "loads": _columns(loads), "n_nodes": int(lim.nodes), "n_levels": int(lim.levels)}
 
 
 class _StackedDemand:
@@ -302,6 +330,12 @@ def study_key(study: CapabilityStudy) -> str:
     return hashlib.sha256(text.encode("utf-8")).hexdigest()
 
 
+def _frame(parts) -> pd.DataFrame:
+    frames = [pd.DataFrame(p) for p in parts if p]
+    frames = [f for f in frames if len(f)]
+    return pd.concat(frames, ignore_index=True) if frames else pd.DataFrame()
+
+
 def run_study(study: CapabilityStudy, scheduler=None, cache_dir=None, progress=True) -> CapabilityResult:
     cases = study.cases()
     tasks = [{"study": study, "case": c} for c in cases]
@@ -310,9 +344,7 @@ def run_study(study: CapabilityStudy, scheduler=None, cache_dir=None, progress=T
         base = study_key(study)
         keys = [task_key({"study": base, "case": c.name, "failed": sorted(c.failed)}) for c in cases]
     results = run_tasks(run_case, tasks, scheduler=scheduler, progress=progress, cache_dir=cache_dir, keys=keys)
-    cap = pd.DataFrame([r for res in results for r in res["rows"]])
-    alloc = pd.DataFrame([r for res in results for r in res["allocation"]])
-    loads = pd.DataFrame([r for res in results for r in res["loads"]])
+    cap, alloc, loads = (_frame([res[key] for res in results]) for key in ("rows", "allocation", "loads"))
     summary = _summary(study, cap, cases)
     summary["solver"] = {res["case"]: {"barrier_problems": res["n_nodes"], "branch_levels": res["n_levels"]}
                          for res in results}

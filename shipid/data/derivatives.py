@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import numpy as np
 import pandas as pd
-from scipy.signal import savgol_coeffs, savgol_filter
 
 __all__ = ["derive_accelerations", "dominant_frequency", "HARMONIC_TESTS"]
 
@@ -69,6 +68,8 @@ def _savgol_derivative(t, x):
         return np.gradient(x, t), "gradient"
     window = _savgol_window(dt.mean(), len(t))
     poly = min(3, window - 1)
+    from scipy.signal import savgol_filter      # scipy.signal costs ~0.8 s to import: only where used
+
     return savgol_filter(x, window, poly, deriv=1, delta=dt.mean(), mode="interp"), "savgol"
 
 
@@ -153,6 +154,8 @@ def _savgol_many(t_all, columns, derived, spans, run_values, sources):
             sources[run_values[start]] = "gradient"
             continue
         by_dt.setdefault(round(float(dt.mean()), 12), []).append((start, stop))
+    from scipy.signal import savgol_coeffs
+
     for dt, group in by_dt.items():
         window = _savgol_window(dt, min(stop - start for start, stop in group))
         half = window // 2

@@ -142,6 +142,7 @@ def write_figures(result, out_dir, title="") -> dict:
     summary = result.summary
     method = summary.get("method")
     cond = conditions_text(summary)
+    currents = [0.0]
     if method == "cppp":
         figs["polar"] = polar_figure(cap, "current", "intact", title, cond)
         if cap["case"].nunique() > 1:
@@ -155,8 +156,25 @@ def write_figures(result, out_dir, title="") -> dict:
         figs["dp_numbers"] = dp_number_figure(cap, title=f"{title} — {summary.get('notation', '')}", conditions=cond)
     paths = {}
     for name, fig in figs.items():
-        paths[name] = save_figure(fig, out / name)
+        if name == "polar_cases":                 # the design current's figure, already drawn: copy its files
+            src = paths[f"polar_cases_{currents[-1]:g}ms"]
+            paths[name] = [_copy(p, out / f"{name}{p.suffix}") for p in src]
+            continue
+        # SVG for the figures a report would quote; PNG for every figure
+        formats = ("png", "svg") if name in ("polar", "dp_numbers") or name == f"polar_cases_{currents[-1]:g}ms" \
+            else ("png",)
+        paths[name] = save_figure(fig, out / name, formats=formats, dpi=110, tight=False)
     return paths
+
+
+def _copy(src, dst):
+    import shutil
+
+    from shipid.atomic import atomic_path
+
+    with atomic_path(dst, suffix=dst.suffix) as tmp:
+        shutil.copyfile(src, tmp)
+    return dst
 
 
 def _inputs_section(report: HtmlReport, s: dict) -> None:
@@ -183,27 +201,39 @@ def _inputs_section(report: HtmlReport, s: dict) -> None:
         report.text(f"Failure cases: {note}.")
 
 
-def add_section(report: HtmlReport, result, title="DP capability", surrogate=None) -> None:
-    """The capability section: notation, polar plots, per-heading tables (the paper's Table 2)."""
+def add_section(report: HtmlReport, result, title="DP capability", surrogate=None, figure_files=None) -> None:
+    """The capability section: notation, polar plots, per-heading tables (the paper's Table 2).
+
+    ``figure_files``: what :func:`write_figures` returned; the report then embeds those PNGs instead of
+    drawing the figures a second time."""
+    files = {k: next((p for p in v if str(p).endswith(".png")), None) for k, v in (figure_files or {}).items()}
+
+    def show(name, make, caption):
+        if files.get(name) is not None:
+            report.image(files[name], caption)
+        else:
+            report.figure(make(), caption)
+
     s = result.summary
     cap = result.capability
     report.heading(title, 2)
     report.text(f"Method: {s.get('method')}. Directions are where wind, waves and current come FROM, clockwise from "
                 f"the bow (0° = head-on, 90° = from starboard). Limiting wind speeds are exact to {s.get('tolerance_m_s')} m/s "
-                "(inner polygonal thrust sets: every value shown can be held).")
+                "(thrust sets with exact arcs; the solver's bracket is max_wind_upper: every value shown can be held).")
     if "notation" in s:
         report.note(f"{s['notation']}  (A, B: intact within ±30° of the bow and over 360°; C, D: worst-case single failure)", "ok")
     if s.get("method") == "cppp":
         cond = conditions_text(s)
-        report.figure(polar_figure(cap, "current", "intact", conditions=cond), "Limiting wind speed, intact, per current speed")
+        show("polar", lambda: polar_figure(cap, "current", "intact", conditions=cond),
+             "Limiting wind speed, intact, per current speed")
         if cap["case"].nunique() > 1:
             for vc in sorted(cap["current"].unique()):
-                report.figure(polar_figure(cap[cap["current"] == vc], "case", conditions=cond),
-                              f"Limiting wind speed per case, current {vc:g} m/s")
+                show(f"polar_cases_{vc:g}ms", lambda vc=vc: polar_figure(cap[cap["current"] == vc], "case", conditions=cond),
+                     f"Limiting wind speed per case, current {vc:g} m/s")
     else:
         cond = conditions_text(s)
-        report.figure(dp_number_figure(cap, conditions=cond), "DP capability numbers per case")
-        report.figure(polar_figure(cap, "case", conditions=cond), "Limiting wind speed per case (Table 2-1 environment)")
+        show("dp_numbers", lambda: dp_number_figure(cap, conditions=cond), "DP capability numbers per case")
+        show("polar", lambda: polar_figure(cap, "case", conditions=cond), "Limiting wind speed per case (Table 2-1 environment)")
     cols = [c for c in ("case", "current", "direction_deg", "max_wind", "dp_number", "dp_wind", "capped",
                         "max_wind_extrapolated", "max_wind_thrust", "power_limited", "power_ratio", "power_source", "hs",
                         "limiting_dof", "limiting_thrusters") if c in cap.columns]

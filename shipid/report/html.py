@@ -36,15 +36,16 @@ def figure_to_png_bytes(fig, dpi: int = 110) -> bytes:
     return buf.getvalue()
 
 
-def save_figure(fig, stem: Path, formats=("png", "svg"), dpi: int = 130) -> list[Path]:
-    """Write ``fig`` as ``stem.png`` / ``stem.svg`` atomically; returns the paths."""
+def save_figure(fig, stem: Path, formats=("png", "svg"), dpi: int = 130, tight: bool = True) -> list[Path]:
+    """Write ``fig`` as ``stem.png`` / ``stem.svg`` atomically; returns the paths.  ``tight=False`` keeps the
+    figure's own margins (half the time: a tight bounding box draws the figure twice)."""
     from shipid.atomic import atomic_path
 
     paths = []
     for fmt in formats:
         target = Path(f"{stem}.{fmt}")
         with atomic_path(target, suffix="." + fmt) as tmp:
-            fig.savefig(tmp, format=fmt, dpi=dpi, bbox_inches="tight")
+            fig.savefig(tmp, format=fmt, dpi=dpi, bbox_inches="tight" if tight else None)
         paths.append(target)
     return paths
 
@@ -89,6 +90,12 @@ class HtmlReport:
 
     def figure(self, fig, caption: str = "", dpi: int = 110) -> None:
         data = base64.b64encode(figure_to_png_bytes(fig, dpi=dpi)).decode("ascii")
+        cap = f"<figcaption>{html.escape(caption)}</figcaption>" if caption else ""
+        self._parts.append(f'<figure><img alt="{html.escape(caption)}" src="data:image/png;base64,{data}">{cap}</figure>')
+
+    def image(self, png_path, caption: str = "") -> None:
+        """Embed a PNG already written next to the report (no second rendering of its figure)."""
+        data = base64.b64encode(Path(png_path).read_bytes()).decode("ascii")
         cap = f"<figcaption>{html.escape(caption)}</figcaption>" if caption else ""
         self._parts.append(f'<figure><img alt="{html.escape(caption)}" src="data:image/png;base64,{data}">{cap}</figure>')
 

@@ -22,17 +22,58 @@ from __future__ import annotations
 import numpy as np
 
 from shipid.errors import InputError
+from shipid.thrusters import path_kernel
 
-__all__ = ["PathSolution", "solve_paths", "MAX_NODES"]
+__all__ = ["PathSolution", "PolyPath", "TablePath", "solve_paths", "MAX_NODES"]
 
 MAX_NODES = 400_000         # live branch-and-bound nodes at one level (memory bound: ~ 2 kB per node)
 _MU = 12.0
 _T0 = 1.0
 _NEWTON = 30                # Newton steps per stage at most
 GAP = 3e-6                  # barrier duality gap on x at the end (x is scaled to about 1 at the search's top)
+USE_KERNEL = True           # the compiled row loop (numba) when available; the numpy version otherwise
 _DEBUG = False
 _TRACE = None
 _MEMBER_TOL = 2e-6          # force units: a force this close to a piece counts as in it
+
+
+class PolyPath:
+    """τ(x) = c + x w + x² d (each (M, 3), solver units) with constant thrust factors β (M, T)."""
+
+    kind = 0
+
+    def __init__(self, c, w, d, beta):
+        self.c, self.w, self.d = (np.ascontiguousarray(a, dtype=float) for a in (c, w, d))
+        self.beta = np.ascontiguousarray(beta, dtype=float)
+
+    def __call__(self, rows, x):
+        xx = x[:, None]
+        return (self.c[rows] + xx * self.w[rows] + xx * xx * self.d[rows], self.w[rows] + 2.0 * xx * self.d[rows],
+                self.beta[rows], np.zeros_like(self.beta[rows]))
+
+
+class TablePath:
+    """τ (M, N, 3) and β (M, N, T) (or (M, 1, T): constant) on the uniform grid x = 0 … ``top`` (N nodes),
+    linear in between (the first and last segments extended outside)."""
+
+    kind = 1
+
+    def __init__(self, tau, beta, top):
+        self.tau = np.ascontiguousarray(tau, dtype=float)
+        self.beta = np.ascontiguousarray(beta, dtype=float)
+        self.top = float(top)
+
+    def __call__(self, rows, x):
+        n = self.tau.shape[1]
+        h = self.top / (n - 1)
+        j = np.clip(np.floor(x / h).astype(np.int64), 0, n - 2)
+        f = (x / h - j)[:, None]
+        t0, t1 = self.tau[rows, j], self.tau[rows, j + 1]
+        if self.beta.shape[1] == 1:
+            b = self.beta[rows, 0]
+            return t0 + f * (t1 - t0), (t1 - t0) / h, b, np.zeros_like(b)
+        b0, b1 = self.beta[rows, j], self.beta[rows, j + 1]
+        return t0 + f * (t1 - t0), (t1 - t0) / h, b0 + f * (b1 - b0), (b1 - b0) / h
 
 
 class PathSolution:
@@ -67,6 +108,11 @@ def _barrier(tab, pid, path, prow, xbox, outer=False, gap=GAP):
     """
     A, b, R, G, _, y = _gather(tab, pid, outer)
     n, t = pid.shape
+    nu_max = float(np.count_nonzero(np.abs(A).sum(axis=-1) > 0, axis=(1, 2)).max(initial=0)
+                   + (R > 0).sum(axis=1).max(initial=0) + 2)
+    if USE_KERNEL and path_kernel.AVAILABLE and hasattr(path, "kind"):
+        return path_kernel.barrier_rows(A, b, R, G, y, prow, path, xbox, gap, max(_T0, 0.01 * nu_max / gap ** 0.5),
+                                        _NEWTON, _MU)
     A0, A1 = A[..., 0], A[..., 1]                     # (n, T, K)
     G0, G1 = G[..., 0], G[..., 1]                     # (n, T, 3)
     y0, y1 = y[..., 0].copy(), y[..., 1].copy()

@@ -108,3 +108,19 @@ def test_cli_query_prints_the_flags(tmp_path, capsys):
     assert main(["capability", "--surrogate", str(path), "--query", "0,0,0"]) == 0
     answer = json.loads(capsys.readouterr().out)
     assert answer["max_wind"] <= 60.0 and answer["at_search_ceiling"] is True and "capped" in answer
+
+
+def test_fast_csv_writer_matches_pandas():
+    import numpy as np
+    import pandas as pd
+
+    from shipid.capability.outputs import csv_text
+
+    rng = np.random.default_rng(3)
+    n = 300
+    x = rng.normal(size=n) * 10.0 ** rng.integers(-9, 9, size=n)
+    x[rng.random(n) < 0.1] = np.nan
+    frame = pd.DataFrame({"case [-]": rng.choice(["intact", "fail A,B", 'say "x"', ""], size=n), "x [m/s]": x,
+                          "y [N]": rng.normal(size=n), "k [-]": rng.integers(-5, 5, size=n),
+                          "flag": rng.random(n) < 0.5, "text": rng.choice(["a", None, "b"], size=n)})
+    assert csv_text(frame) == frame.to_csv(index=False, float_format="%.6g")

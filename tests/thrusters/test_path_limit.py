@@ -120,3 +120,17 @@ def test_holds_is_the_union_membership():
         got = exits.holds(tab, tau)
         clear = np.abs(ref) > 1e-3 * tab.scale            # away from the boundary (polygon vs arcs)
         assert np.array_equal(got[clear], ref[clear] <= 0), case.name
+
+
+def test_compiled_kernel_matches_the_numpy_reference(monkeypatch):
+    from shipid.thrusters import path_kernel, path_limit
+
+    if not path_kernel.AVAILABLE:
+        pytest.skip("numba not installed")
+    layout = load_thrusters(DATA / "l5_symmetric.toml")
+    shapes = case_shapes(layout, failure_cases(layout)[1], "cppp", 128)
+    c, w, d = _paths(48, 5, True)
+    _, fast = exits.polynomial_limits(shapes, c, w, d, 60.0)
+    monkeypatch.setattr(path_limit, "USE_KERNEL", False)
+    _, ref = exits.polynomial_limits(shapes, c, w, d, 60.0)
+    np.testing.assert_allclose(fast.v, ref.v, atol=2e-3)
