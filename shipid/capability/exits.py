@@ -23,7 +23,7 @@ import numpy as np
 from shipid.thrusters.convex_pieces import piece_tables
 from shipid.thrusters.path_limit import GAP, PolyPath, TablePath, solve_paths
 
-__all__ = ["CaseLimits", "polynomial_limits", "general_limits", "holds", "limiting_dof", "DOF_NAMES"]
+__all__ = ["CaseLimits", "polynomial_limits", "general_limits", "holds", "gauge", "limiting_dof", "DOF_NAMES"]
 
 DOF_NAMES = ("surge", "sway", "yaw")
 _XBOX = 1.25         # the search stops at x = 1 (v_max); the barrier's box is a little wider
@@ -44,6 +44,27 @@ class CaseLimits:
 
 def _units(tab):
     return np.array([1.0, 1.0, 1.0 / tab.length]) / tab.scale
+
+
+def gauge(tab, tau, beta=None, box=2.0) -> np.ndarray:
+    """(M,) the largest x ≤ ``box`` with x·τ deliverable (the load ``tau`` (M, 3) N, N·m; thrust factors
+    ``beta`` (M, T)): 1/x is the least peak utilisation u of any allocation of τ (DNV's u); ≤ 0 where no
+    multiple of τ can be delivered at all; ``box`` for a zero load."""
+    tau = np.atleast_2d(np.asarray(tau, float)) * _units(tab)
+    m, t = len(tau), len(tab.n_pieces)
+    beta = np.ones((m, t)) if beta is None else np.broadcast_to(np.asarray(beta, float), (m, t))
+    out = np.full(m, float(box))
+    size = np.abs(tau).max(axis=1)
+    todo = np.flatnonzero(size > 0)
+    if todo.size:
+        # each load scaled to unit size: the gauge is then at most the number of thrusters (each delivers
+        # at most one force unit), whatever the load, and the barrier works on x of order one
+        unit = tau[todo] / size[todo, None]
+        path = PolyPath(np.zeros_like(unit), unit, np.zeros_like(unit), beta[todo])
+        sol = solve_paths(tab, path, todo.size, float(t + 1))
+        x = np.nan_to_num(sol.x, nan=-1.0)
+        out[todo] = np.where(x > 0, np.minimum(x / size[todo], box), x)
+    return out
 
 
 def holds(tab, tau, beta=None) -> np.ndarray:
@@ -86,7 +107,7 @@ def polynomial_limits(shapes, c, w, d, v_max, length=None) -> tuple:
     return tab, CaseLimits(v, np.minimum(v_up, v_max), sol.forces, sol.normal, sol.nodes, sol.levels)
 
 
-def general_limits(shapes, demand, theta, v_max, length=None, dv=0.04) -> tuple:
+def general_limits(shapes, demand, theta, v_max, length=None, dv=0.1) -> tuple:
     """Limits on τ(V) = ``demand(V, θ) -> (load the thrusters must deliver (M, 3), β (M, T) or None)``.
 
     The path is tabulated every ``dv`` m/s up to 1.25 v_max (one vectorised call of ``demand``) and taken
@@ -109,6 +130,7 @@ def general_limits(shapes, demand, theta, v_max, length=None, dv=0.04) -> tuple:
     start = holds(tab, tau[:, 0] / u, beta[:, 0])
     sol = solve_paths(tab, path, m, _XBOX)
     x = np.clip(np.nan_to_num(sol.x, nan=0.0), 0.0, 1.0)
+    x = _confirm_above(tab, path, np.where(start, x, 0.0), v_max)
     v = np.where(start, x * v_max, -1.0)
     v_up = v + np.where(v > 0, GAP * v_max, 0.0)
     if tab.any_soft:
@@ -116,6 +138,47 @@ def general_limits(shapes, demand, theta, v_max, length=None, dv=0.04) -> tuple:
         xo = np.clip(np.nan_to_num(sol_o.x, nan=0.0), 0.0, 1.0)
         v_up = np.maximum(v_up, np.where(start, xo * v_max, -1.0))
     return tab, CaseLimits(v, np.minimum(v_up, v_max), sol.forces, sol.normal, sol.nodes, sol.levels)
+
+
+def _held_at(tab, path, rows, x):
+    tau, _, beta, _ = path(rows, x)
+    return gauge(tab, tau / _units(tab), beta) >= 1.0 - 1e-7
+
+
+def _confirm_above(tab, path, x, v_max, probe=(0.02, 0.5, 1.5), step=0.5, bisect=12):
+    """A path that is not polynomial (Table 2-1's kinks, ventilation) makes the barrier problem non-convex
+    in x, and its maximum can stop short of the limit.  Each limit is probed just above (``probe``, m/s)
+    with the gauge; where a probe still holds, the limit is searched again: a scan upwards in ``step``
+    m/s to the first point not held, then bisection to step/2^bisect."""
+    m = len(x)
+    rows = np.repeat(np.arange(m), len(probe))
+    xp = np.minimum((np.repeat(x * v_max, len(probe)) + np.tile(probe, m)) / v_max, 1.0)
+    held = _held_at(tab, path, rows, xp).reshape(m, len(probe)) & (xp.reshape(m, len(probe)) < 1.0)
+    bad = np.flatnonzero(held.any(axis=1) & (x < 1.0))
+    if bad.size == 0:
+        return x
+    x = x.copy()
+    lo = x[bad].copy()
+    hi = np.full(bad.size, np.nan)
+    cur = lo.copy()
+    for _ in range(int(np.ceil(v_max / step)) + 1):
+        todo = np.flatnonzero(np.isnan(hi))
+        if todo.size == 0:
+            break
+        nxt = np.minimum(cur[todo] + step / v_max, 1.0)
+        ok = _held_at(tab, path, bad[todo], nxt)
+        lo[todo[ok]] = nxt[ok]
+        hi[todo[~ok]] = nxt[~ok]
+        cur[todo] = nxt
+        top = todo[ok & (nxt >= 1.0)]
+        lo[top], hi[top] = 1.0, 1.0
+    for _ in range(bisect):
+        mid = 0.5 * (lo + hi)
+        ok = _held_at(tab, path, bad, mid)
+        lo = np.where(ok, mid, lo)
+        hi = np.where(ok, hi, mid)
+    x[bad] = lo
+    return x
 
 
 def limiting_dof(normal, length) -> np.ndarray:

@@ -255,7 +255,8 @@ def _check_case(task):
         if not row.get("holds_without_wind", True):
             v = -1.0
         dp = None
-        if dnv:
+        if dnv and ck.power:
+            # the sweep gives u at the rows (gauges); only power sources need the row-by-row programs
             dp, u_rows, limited_row = _table_rows(ck, theta, int(row["dp_number"]))
             up.update({f"u_BF{k}": u for k, u in u_rows.items()})
             if limited_row is not None:

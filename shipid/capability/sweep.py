@@ -12,11 +12,13 @@ import numpy as np
 import pandas as pd
 
 from shipid.capability import dnv_l1
-from shipid.capability.exits import general_limits, holds, limiting_dof, polynomial_limits
+from shipid.capability.exits import gauge, general_limits, limiting_dof, polynomial_limits
 from shipid.execute import run_tasks, single_threaded_blas, task_key
 from shipid.thrusters.cases import Case, case_shapes, failure_cases
 
 __all__ = ["CapabilityStudy", "CapabilityResult", "run_case", "run_study"]
+
+_U_BOX = 1000.0          # the gauge search's top: utilisations below 1/1000 are reported as 0.001
 
 
 @dataclass
@@ -119,8 +121,10 @@ def _columns(parts) -> dict:
         cols = [np.asarray(p[key]) if key in p else np.full(len(next(iter(p.values()))), np.nan, dtype=object)
                 for p in parts]
         col = np.concatenate([c.astype(object) if c.dtype == object else c for c in cols]) if len(cols) > 1 else cols[0]
-        out[key] = [None if (isinstance(x, float) and x != x) else x for x in col.tolist()] if col.dtype == object \
-            else col.tolist()
+        if col.dtype == object or (col.dtype.kind == "f" and np.isnan(col).any()):
+            out[key] = [None if (isinstance(x, float) and x != x) else x for x in col.tolist()]   # JSON: no NaN
+        else:
+            out[key] = col.tolist()
     return out
 
 
@@ -205,12 +209,19 @@ def _run_case(task: dict) -> dict:
         tau_b = -dnv_l1.DYNAMIC_FACTOR * (env.wind.load(th_b, v_b) + env.drift.load(th_b, hs_b, tp_b)
                                           + env.current_load(th_b, vc_b))
         beta_b = dnv_l1.ventilation_beta(study.layout, names, study.length, hs_b, tp_b, th_b)
-        ok = holds(tab, tau_b, beta_b).reshape(nb, m)
+        # one gauge per row and heading: held when x ≥ 1, and u = 1/x is DNV's utilisation at that row
+        x_b = gauge(tab, tau_b, beta_b, box=_U_BOX).reshape(nb, m)
+        ok = x_b >= 1.0 - 1e-7
         ok_all = np.cumprod(ok, axis=0).astype(bool)
         dp = np.where(ok_all, table[:, 0:1].astype(int), 0).max(axis=0)
+        with np.errstate(divide="ignore"):
+            u_b = np.where(x_b > 0, np.round(1.0 / x_b, 5), np.nan)        # nan: not deliverable at any scale
         _, _, vcs = dnv_l1.table_environment(np.maximum(lim.v, 0.0))
         _rows_details(study, shapes, case, vcs, theta_deg, lim, rows, alloc, loads)
         rows[-1]["dp_number"] = dp.astype(np.int64)
+        # u at the rows tried: 1, 2, … up to the first that fails (2.2.2)
+        for j, bf in enumerate(table[:, 0].astype(int)):
+            rows[-1][f"u_BF{bf}"] = np.where(bf <= dp + 1, u_b[j], np.nan)
     return {"case": case.name, "kind": case.kind, "failed": sorted(case.failed), "rows": _columns(rows),
             "allocation": _columns(alloc), "loads": _columns(loads), "n_nodes": int(lim.nodes), "n_levels": int(lim.levels)}
 
@@ -333,7 +344,11 @@ def study_key(study: CapabilityStudy) -> str:
 def _frame(parts) -> pd.DataFrame:
     frames = [pd.DataFrame(p) for p in parts if p]
     frames = [f for f in frames if len(f)]
-    return pd.concat(frames, ignore_index=True) if frames else pd.DataFrame()
+    out = pd.concat(frames, ignore_index=True) if frames else pd.DataFrame()
+    for c in out.columns:
+        if c.startswith("u_BF"):                        # all-empty columns come back as objects from JSON
+            out[c] = pd.to_numeric(out[c], errors="coerce")
+    return out
 
 
 def run_study(study: CapabilityStudy, scheduler=None, cache_dir=None, progress=True) -> CapabilityResult:

@@ -16,8 +16,8 @@ _ROW_KEYS = ("current", "direction_deg", "max_wind", "holds_without_wind", "dp_n
 
 
 def needs_checks(study) -> bool:
-    """dnv-l1 always (u at the Table rows); cppp when the layout has power sources."""
-    return study.method == "dnv-l1" or bool(getattr(study.layout, "power", ()))
+    """When the layout has power sources (DNV 3.12); u at the Table rows comes from the sweep's gauges."""
+    return bool(getattr(study.layout, "power", ()))
 
 
 def _plain_rows(frame) -> list[dict]:

@@ -186,6 +186,7 @@ def _barrier_rows_py(A, b, R, G, z0, prow, kind, pc, pw, pd, pbeta, grid_top, tt
         a_p = 0.0
         have_prev = False
         ok = True
+        stop = False
         tpar = 1e-3
         phase1 = True
         last = False
@@ -248,8 +249,8 @@ def _barrier_rows_py(A, b, R, G, z0, prow, kind, pc, pw, pd, pbeta, grid_top, tt
                     hinv[k, 0], hinv[k, 1], hinv[k, 2] = h11 / det, -h01 / det, h00 / det
                     ry[k, 0] = g0 + J[k, 0, 0] * lam[0] + J[k, 1, 0] * lam[1] + J[k, 2, 0] * lam[2]
                     ry[k, 1] = g1 + J[k, 0, 1] * lam[0] + J[k, 1, 1] * lam[1] + J[k, 2, 1] * lam[2]
-                if not sane:
-                    ok = False
+                if not sane:                 # rounding at the boundary: stop here; the final check decides
+                    stop = True
                     break
                 gx = -tpar + 1.0 / (X - x) - 1.0 / (X + x)
                 rx = gx + jx[0] * lam[0] + jx[1] * lam[1] + jx[2] * lam[2]
@@ -272,7 +273,7 @@ def _barrier_rows_py(A, b, R, G, z0, prow, kind, pc, pw, pd, pbeta, grid_top, tt
                 for i in range(3):
                     S[i, i] += 1e-13 * tr + 1e-300
                 if not _solve3(S, rhs, dl):
-                    ok = False
+                    stop = True
                     break
                 dec = 0.0
                 for k in range(t):
@@ -338,7 +339,7 @@ def _barrier_rows_py(A, b, R, G, z0, prow, kind, pc, pw, pd, pbeta, grid_top, tt
                 stalled = abs(alpha * dx) <= 1e-9 * gap and et >= 0.5 * e0
                 if alpha <= 0.0 or stalled or (dec <= (1e-6 if last else 1e-2) and e0 <= 1e-6):
                     break
-            if not ok:
+            if stop:
                 break
             if phase1:
                 phase1 = False

@@ -147,8 +147,9 @@ def _barrier(tab, pid, path, prow, xbox, outer=False, gap=GAP):
     # the last iterate of each row that met the equality: large t makes the 3×3 systems ill-conditioned
     # (a thruster pinned in a wedge's apex), and a drifting row falls back to it
     ck = [y0.copy(), y1.copy(), np.full(n, np.nan), lam.copy()]
+    stopped = np.zeros(n, bool)
     while True:
-        active = np.flatnonzero(ok)
+        active = np.flatnonzero(ok & ~stopped)
         for _ in range(12 if phase1 else _NEWTON):
             if active.size == 0:
                 break
@@ -234,7 +235,7 @@ def _barrier(tab, pid, path, prow, xbox, outer=False, gap=GAP):
             y1[idx] = u1 + alpha[:, None] * dy1
             x[idx] = xx + alpha * dx
             lam[idx] = ll + alpha[:, None] * dl
-            ok[idx[~sane]] = False
+            stopped[idx[~sane]] = True        # rounding at the boundary: stop there; the final check decides
             # centred enough (Newton decrement of the barrier problem): the next stage starts inside the
             # region of quadratic convergence of its own centre
             dec = (dy0 * dy0 * h00 + 2.0 * dy0 * dy1 * h01 + dy1 * dy1 * h11).sum(axis=1) + hx * dx * dx

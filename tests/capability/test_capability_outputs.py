@@ -61,7 +61,34 @@ def test_dp_wind_and_u_at_the_rows_tried(level1):
                 assert u > 1.0 - 1e-3                                  # the first that fails: tried, reported
             else:
                 assert np.isnan(u)                                     # not tried
-    assert "u_BFn" in summary["table_rows_note"] and summary["checks"]["lp_solves"] > 0
+    assert "u_BFn" in summary["table_rows_note"]
+
+
+def test_u_at_the_rows_matches_the_utilisation_lp(level1, container_layout, container_hull):
+    """u from the sweep's gauges against the least-peak-utilisation LP over every piece combination."""
+    from shipid.capability.power_check import _Checker
+    from shipid.capability.sweep import CapabilityStudy
+    from shipid.environment.assemble import build_environment
+    from shipid.thrusters.cases import Case
+
+    out, _ = level1
+    cap = read_table(out / "capability.csv")
+    env = build_environment(container_hull, current="dnv", wind="dnv", drift="dnv", dynamic_factor=1.25)
+    st = CapabilityStudy(container_layout, env, "dnv-l1", (), 30.0, False, 0.01, 60.0, float(container_hull.get("L")))
+    ck = _Checker(st, Case("intact"))
+    intact = cap[cap["case"] == "intact"]
+    n = 0
+    for _, r in intact.iterrows():
+        for k in range(1, 12):
+            u = r[f"u_BF{k}"]
+            if np.isnan(u):
+                continue
+            tau, beta = ck.demand_row(r["direction_deg"], dnv_l1.TABLE_2_1[k])
+            u_lp = ck.utilisation(tau, beta)[0]
+            # the LP's polygons (256 segments) are inner sets: its u is larger by up to 1/cos(π/256) − 1
+            assert u - 1e-4 <= u_lp <= u * (1.0 + 1e-4) + 1e-4, (r["direction_deg"], k, u, u_lp)
+            n += 1
+    assert n >= 24
 
 
 def test_wind_sea_limits_are_capped_at_beaufort_11(tmp_path, container_layout):
