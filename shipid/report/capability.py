@@ -15,8 +15,8 @@ __all__ = ["polar_figure", "dp_number_figure", "parity_figure", "write_figures",
 _COMPASS = {0: "0°\nhead-on", 90: "90°\nstbd beam", 180: "astern\n180°", 270: "port beam\n270°"}
 
 
-def _polar_axes(fig):
-    ax = fig.add_subplot(111, projection="polar")
+def _polar_axes(fig, pos=111):
+    ax = fig.add_subplot(*(pos if isinstance(pos, tuple) else (pos,)), projection="polar")
     ax.set_theta_zero_location("N")     # head-on at the top
     ax.set_theta_direction(-1)          # clockwise: 90° = from starboard
     angles = list(range(0, 360, 30))
@@ -95,6 +95,34 @@ def polar_figure(cap, by="current", case="intact", title="", conditions=""):
     return fig
 
 
+def polar_cases_figure(cap, title="", conditions=""):
+    """One polar panel per current speed, one curve per case (intact thick, groups solid, singles dashed):
+    one figure instead of one per current (a third of the drawing time)."""
+    currents = sorted(cap["current"].unique())
+    n = len(currents)
+    fig = new_figure(figsize=(5.2 * n, 6.4))
+    kinds = dict(zip(cap["case"], cap["kind"])) if "kind" in cap.columns else {}
+    top = float(cap["max_wind"].max()) * 1.05 if len(cap) else 1.0
+    for i, vc in enumerate(currents):
+        ax = _polar_axes(fig, (1, n, i + 1))
+        for key, g in cap[cap["current"] == vc].groupby("case", sort=False):
+            g = g.sort_values("direction_deg")
+            th, r = _closed(g["direction_deg"].to_numpy(), g["max_wind"].to_numpy())
+            ax.plot(th, r, label=str(key), **_case_style(key, kinds.get(key, "")))
+        ax.set_ylim(0.0, top)
+        _radial_units(ax, "m/s")
+        ax.set_title(f"current {vc:g} m/s", fontsize=9, pad=14)
+    handles, labels = fig.axes[0].get_legend_handles_labels()
+    fig.legend(handles, labels, loc="lower center", ncol=min(6, len(labels)), fontsize=7.5, frameon=False, title="case",
+               title_fontsize=8, bbox_to_anchor=(0.5, 0.06))
+    head = (title + "\n" if title else "") + "Limiting mean wind speed at 10 m [m/s] per case — direction the environment comes FROM"
+    fig.suptitle(head, fontsize=9)
+    if conditions:
+        fig.text(0.5, 0.015, conditions, ha="center", fontsize=7, wrap=True)
+    fig.subplots_adjust(bottom=0.24, top=0.84, wspace=0.35)
+    return fig
+
+
 def dp_number_figure(cap, title="", conditions=""):
     """DNV-ST-0111 Level 1 DP capability numbers per heading, one curve per case."""
     fig = new_figure(figsize=(7.0, 7.4))
@@ -133,48 +161,27 @@ def parity_figure(actual, predicted, title="surrogate"):
 
 
 def write_figures(result, out_dir, title="") -> dict:
-    """polar.png/svg (intact, one curve per current); for cppp with failures polar_cases.* (one curve per
-    case at the highest current, the design condition) and polar_cases_<current>ms.* for every current;
-    for dnv-l1 polar.* (limiting wind per case) and dp_numbers.*."""
+    """polar.png/svg (intact, one curve per current); for cppp with failures polar_cases.png (one panel per
+    current, one curve per case); for dnv-l1 polar.* (limiting wind per case) and dp_numbers.*."""
     out = Path(out_dir)
     figs = {}
     cap = result.capability
     summary = result.summary
     method = summary.get("method")
     cond = conditions_text(summary)
-    currents = [0.0]
     if method == "cppp":
         figs["polar"] = polar_figure(cap, "current", "intact", title, cond)
         if cap["case"].nunique() > 1:
-            currents = sorted(cap["current"].unique())
-            for vc in currents:
-                fig = polar_figure(cap[cap["current"] == vc], "case", title=f"{title} — current {vc:g} m/s", conditions=cond)
-                figs[f"polar_cases_{vc:g}ms"] = fig
-            figs["polar_cases"] = figs[f"polar_cases_{currents[-1]:g}ms"]
+            figs["polar_cases"] = polar_cases_figure(cap, title, cond)
     else:
         figs["polar"] = polar_figure(cap, "case", title=title, conditions=cond)
         figs["dp_numbers"] = dp_number_figure(cap, title=f"{title} — {summary.get('notation', '')}", conditions=cond)
     paths = {}
     for name, fig in figs.items():
-        if name == "polar_cases":                 # the design current's figure, already drawn: copy its files
-            src = paths[f"polar_cases_{currents[-1]:g}ms"]
-            paths[name] = [_copy(p, out / f"{name}{p.suffix}") for p in src]
-            continue
-        # SVG for the figures a report would quote; PNG for every figure
-        formats = ("png", "svg") if name in ("polar", "dp_numbers") or name == f"polar_cases_{currents[-1]:g}ms" \
-            else ("png",)
+        # SVG for the figures a report quotes first; PNG for every figure
+        formats = ("png", "svg") if name in ("polar", "dp_numbers") else ("png",)
         paths[name] = save_figure(fig, out / name, formats=formats, dpi=110, tight=False)
     return paths
-
-
-def _copy(src, dst):
-    import shutil
-
-    from shipid.atomic import atomic_path
-
-    with atomic_path(dst, suffix=dst.suffix) as tmp:
-        shutil.copyfile(src, tmp)
-    return dst
 
 
 def _inputs_section(report: HtmlReport, s: dict) -> None:
@@ -227,9 +234,7 @@ def add_section(report: HtmlReport, result, title="DP capability", surrogate=Non
         show("polar", lambda: polar_figure(cap, "current", "intact", conditions=cond),
              "Limiting wind speed, intact, per current speed")
         if cap["case"].nunique() > 1:
-            for vc in sorted(cap["current"].unique()):
-                show(f"polar_cases_{vc:g}ms", lambda vc=vc: polar_figure(cap[cap["current"] == vc], "case", conditions=cond),
-                     f"Limiting wind speed per case, current {vc:g} m/s")
+            show("polar_cases", lambda: polar_cases_figure(cap, conditions=cond), "Limiting wind speed per case and current")
     else:
         cond = conditions_text(s)
         show("dp_numbers", lambda: dp_number_figure(cap, conditions=cond), "DP capability numbers per case")

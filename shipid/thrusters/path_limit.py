@@ -27,7 +27,7 @@ from shipid.thrusters import path_kernel
 __all__ = ["PathSolution", "PolyPath", "TablePath", "solve_paths", "MAX_NODES"]
 
 MAX_NODES = 400_000         # live branch-and-bound nodes at one level (memory bound: ~ 2 kB per node)
-_MU = 12.0
+_MU = 25.0
 _T0 = 1.0
 _NEWTON = 30                # Newton steps per stage at most
 GAP = 3e-6                  # barrier duality gap on x at the end (x is scaled to about 1 at the search's top)
