@@ -13,6 +13,7 @@ import math
 
 import numpy as np
 
+from shipid.environment.constants import DNV_DYNAMIC_FACTOR
 from shipid.environment.waves import DnvWaveDrift
 from shipid.thrusters import dnv as dnvf
 from shipid.thrusters.cases import thrust_pair
@@ -34,7 +35,7 @@ TABLE_2_1 = np.array([
     [10, 28.4, 9.5, 11.5, 0.75],
     [11, 32.6, 12.1, 12.0, 0.75],
 ])
-DYNAMIC_FACTOR = 1.25
+DYNAMIC_FACTOR = DNV_DYNAMIC_FACTOR
 TABLE_WIND_MAX = float(TABLE_2_1[-1, 1])   # m/s: the last row; limits are not searched beyond it
 
 

@@ -85,11 +85,12 @@ def _load_inputs(opts, base_dir):
 def _study(opts, method, layout, vessel, hull, waves_override=None, base_dir=None):
     from shipid.capability.failures import FailureStudy
     from shipid.environment.assemble import build_environment
+    from shipid.environment.constants import DNV_DYNAMIC_FACTOR
 
     g = float(getattr(getattr(vessel, "particulars", None), "g", 9.81) or 9.81)
     if method == "dnv-l1":
         env = build_environment(hull, vessel=vessel, wind="dnv", current="dnv", drift="dnv",  # Level 1 strictly
-                                waves="wind-sea", dynamic_factor=1.25, g=g)
+                                waves="wind-sea", dynamic_factor=DNV_DYNAMIC_FACTOR, g=g)
     elif method == "cppp":
         env = build_environment(hull, vessel=vessel, wind=opts.get("wind", "dnv"), current=opts.get("current_model", "model"),
                                 drift=opts.get("drift", "paper"), waves=waves_override if waves_override is not None else opts.get("waves", "wind-sea"),

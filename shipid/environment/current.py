@@ -16,6 +16,7 @@ from shipid.environment.frames import dnv_to_body, fold_direction
 from shipid.environment.hull import HullData
 from shipid.environment.wind import _interp_periodic, periodic_table
 from shipid.errors import InputError
+from shipid.environment.constants import RHO_SEAWATER, RHO_WATER_DNV
 
 __all__ = ["ModelCurrent", "DnvCurrent", "CoefficientCurrent", "relative_velocity"]
 
@@ -67,13 +68,13 @@ class DnvCurrent:
     lateral_area: float
     x_lateral: float
     lpp: float
-    rho: float = 1026.0
+    rho: float = RHO_WATER_DNV
 
     @classmethod
     def from_hull(cls, hull: HullData) -> "DnvCurrent":
         need = "the DNV-ST-0111 Level 1 current formula"
         return cls(float(hull.get("B", need)), float(hull.get("T", need)), float(hull.get("lateral_underwater_area", need)),
-                   float(hull.get("x_lateral_underwater", need)), float(hull.get("L", need)), 1026.0)
+                   float(hull.get("x_lateral_underwater", need)), float(hull.get("L", need)), RHO_WATER_DNV)
 
     def unit(self, theta) -> np.ndarray:
         theta = np.asarray(theta, dtype=float)
@@ -96,7 +97,7 @@ class CoefficientCurrent:
     frontal_area: float     # S_x = B·T
     lateral_area: float     # S_y
     length: float
-    rho: float = 1025.0
+    rho: float = RHO_SEAWATER
 
     @classmethod
     def from_hull(cls, hull: HullData) -> "CoefficientCurrent":
@@ -104,7 +105,7 @@ class CoefficientCurrent:
         rad, coeffs = periodic_table(hull.get("current_coefficients", need))
         return cls(rad, coeffs, float(hull.get("B", need)) * float(hull.get("T", need)),
                    float(hull.get("lateral_underwater_area", need)), float(hull.get("L", need)),
-                   float(hull.values.get("rho", 1025.0)))
+                   float(hull.values.get("rho", RHO_SEAWATER)))
 
     def unit(self, theta) -> np.ndarray:
         c = _interp_periodic(theta, self.rad, self.coeffs)

@@ -39,6 +39,7 @@ import math
 from dataclasses import dataclass, field
 from typing import Any, Mapping
 
+from shipid.environment.constants import RHO_AIR_DNV
 from shipid.errors import InputError, ThrusterFileError
 
 __all__ = ["HullData", "HullConflict", "HullConflictError", "resolve_hull", "HULL_KEYS", "HULL_UNITS", "TOLERANCE"]
@@ -161,7 +162,7 @@ def resolve_hull(particulars=None, table: Mapping[str, Any] | None = None, table
     """
     vname = f" ({vessel_file})" if vessel_file else ""
     tname = f"[hull] in {table_file}" if table_file else "[hull] table"
-    values: dict[str, Any] = {"rho_air": 1.226}
+    values: dict[str, Any] = {"rho_air": RHO_AIR_DNV}
     origin: dict[str, str] = {"rho_air": "default (DNV-ST-0111)"}
     from_table: dict[str, Any] = {}
     if table:

@@ -16,6 +16,7 @@ import numpy as np
 
 from shipid.environment.frames import dnv_to_body, fold_direction
 from shipid.environment.hull import HullData
+from shipid.environment.constants import RHO_SEAWATER, RHO_WATER_DNV
 
 __all__ = ["PaperWaveDrift", "DnvWaveDrift", "hs_from_wind", "tp_from_hs_pm", "HS_WIND_SEA"]
 
@@ -40,7 +41,7 @@ class PaperWaveDrift:
     breadth: float
     length: float
     x_centre: float = 0.0
-    rho: float = 1025.0
+    rho: float = RHO_SEAWATER
     g: float = 9.81
     regular: bool = False
 
@@ -48,7 +49,7 @@ class PaperWaveDrift:
     def from_hull(cls, hull: HullData, regular: bool = False, g: float = 9.81) -> "PaperWaveDrift":
         length = float(hull.values.get("Los") or hull.get("L", "the wave drift formula"))
         return cls(float(hull.get("B", "the wave drift formula")), length,
-                   float(hull.values.get("x_Los", 0.0)), float(hull.values.get("rho", 1025.0)), g, regular)
+                   float(hull.values.get("x_Los", 0.0)), float(hull.values.get("rho", RHO_SEAWATER)), g, regular)
 
     def unit(self, theta) -> np.ndarray:
         """Load per (wave height)² in N/m² (and N·m/m²): per Hs² (irregular) or per H² (regular)."""
@@ -80,7 +81,7 @@ class DnvWaveDrift:
     x_los: float
     bow_angle: float            # rad
     aft_waterplane_area: float  # m²
-    rho: float = 1026.0
+    rho: float = RHO_WATER_DNV
     g: float = 9.81
 
     @classmethod
@@ -89,7 +90,7 @@ class DnvWaveDrift:
         return cls(float(hull.get("B", need)), float(hull.get("L", need)), float(hull.get("Los", need)),
                    float(hull.get("x_Los", need)),
                    math.radians(float(hull.get("bow_angle_deg", need))),
-                   float(hull.get("aft_waterplane_area", need)), 1026.0, g)
+                   float(hull.get("aft_waterplane_area", need)), RHO_WATER_DNV, g)
 
     def load(self, theta, hs, tp) -> np.ndarray:
         """Mean drift [X, Y, N] (N, N·m) for Hs (m) and Tp (s); arrays broadcast."""

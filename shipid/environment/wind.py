@@ -13,6 +13,7 @@ import numpy as np
 from shipid.environment.frames import dnv_to_body, fold_direction
 from shipid.environment.hull import HullData
 from shipid.errors import InputError
+from shipid.environment.constants import RHO_AIR, RHO_AIR_DNV
 
 __all__ = ["BuildingBlockWind", "CoefficientWind", "DnvWind", "WIND_MODELS", "height_coefficient", "periodic_table"]
 
@@ -145,14 +146,14 @@ class CoefficientWind:
     frontal_area: float
     lateral_area: float
     length: float
-    rho_air: float = 1.226
+    rho_air: float = RHO_AIR
 
     @classmethod
     def from_hull(cls, hull: HullData) -> "CoefficientWind":
         rad, coeffs = periodic_table(hull.get("wind_coefficients", "the coefficient wind model"))
         return cls(rad, coeffs, float(hull.get("frontal_wind_area", "the coefficient wind model")),
                    float(hull.get("lateral_wind_area", "the coefficient wind model")), float(hull.get("L")),
-                   float(hull.values.get("rho_air", 1.226)))
+                   float(hull.values.get("rho_air", RHO_AIR)))
 
     def unit(self, theta) -> np.ndarray:
         c = _interp_periodic(theta, self.rad, self.coeffs)
@@ -171,13 +172,13 @@ class DnvWind:
     lateral_area: float
     x_lateral: float
     lpp: float
-    rho_air: float = 1.226
+    rho_air: float = RHO_AIR_DNV
 
     @classmethod
     def from_hull(cls, hull: HullData) -> "DnvWind":
         need = "the DNV-ST-0111 Level 1 wind formula"
         return cls(float(hull.get("frontal_wind_area", need)), float(hull.get("lateral_wind_area", need)),
-                   float(hull.get("x_lateral_wind", need)), float(hull.get("L", need)), 1.226)
+                   float(hull.get("x_lateral_wind", need)), float(hull.get("L", need)), RHO_AIR_DNV)
 
     def unit(self, theta) -> np.ndarray:
         theta = np.asarray(theta, dtype=float)

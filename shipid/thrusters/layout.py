@@ -197,7 +197,11 @@ class ThrusterLayout:
 
 
 def load_thrusters(path) -> ThrusterLayout:
-    """Read and validate a thruster TOML file; raises :class:`ThrusterFileError` naming what is wrong."""
+    """Read and validate a thruster TOML file; raises :class:`ThrusterFileError` naming what is wrong.
+
+    The checks that need the attainable force sets (every direction reachable) are in
+    :func:`shipid.thrusters.checks.load_thrusters`, the one the package exports; this reader knows no
+    attainable sets, so that cases and sets can be built on layouts without an import cycle."""
     path = Path(path)
     try:
         data = tomllib.loads(path.read_text(encoding="utf-8"))
@@ -519,29 +523,3 @@ def _check_geometry(layout: ThrusterLayout, file) -> None:
             if np.linalg.norm(null @ e) > 1e-6:
                 raise ThrusterFileError(f"impossible layout: no combination of thrusters can give a {dof}", file=file,
                                         column="thruster", expected="thrusters able to act in surge, sway and yaw")
-    _check_cone(layout, file)
-
-
-def _check_cone(layout: ThrusterLayout, file) -> None:
-    """Each of ±X, ±Y, ±N must be attainable by the intact layout (with its forbidden sectors): the
-    attainable set must contain t·e for some t > 0.  For one piece combination (a polytope containing 0)
-    that holds iff every facet through the origin has n·e ≤ 0."""
-    from shipid.thrusters.attainable import AttainableSet
-    from shipid.thrusters.cases import Case, case_shapes
-
-    aset = AttainableSet(case_shapes(layout, Case("intact"), "cppp", 16))
-    names = ("ahead (+X)", "astern (−X)", "to starboard (+Y)", "to port (−Y)", "bow to starboard (+N)", "bow to port (−N)")
-    for k, name in enumerate(names):
-        e = np.zeros(3)
-        e[k // 2] = 1.0 if k % 2 == 0 else -1.0
-        ok = False
-        for combo in aset.combos:
-            h = combo.offsets(np.ones(len(aset.shapes)))
-            active = h <= 1e-9 * combo.scale
-            if not np.any(active) or (combo.normals[active] @ e).max() <= 1e-9:
-                ok = True
-                break
-        if not ok:
-            raise ThrusterFileError(f"impossible layout: the thrusters cannot push {name} (forbidden sectors and "
-                                    "thruster directions leave no way to)", file=file, column="thruster",
-                                    expected="thrusters able to push ahead and astern, to port and starboard, and to turn both ways")
