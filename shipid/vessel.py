@@ -353,8 +353,9 @@ class Vessel:
         return atomic_write_text(path, _text(self.to_dict()))
 
     def save_if_changed(self, path) -> bool:
-        """Write the file unless ``path`` already holds exactly this file apart from ``provenance.date``
-        (the same fit made again); returns whether it wrote.  ``shipid demo`` regenerates the bundled
+        """Write the file unless ``path`` already holds this file apart from ``provenance.date`` and from
+        numbers within 1e-9 relative (the last digits another numpy / scipy / BLAS build changes): the
+        same fit made again; returns whether it wrote.  ``shipid demo`` regenerates the bundled
         models/ this way, so that an unchanged fit leaves them untouched, their date the first fit's."""
         path = Path(path)
         data = self.to_dict()
@@ -365,7 +366,7 @@ class Vessel:
             old_text, old_date = None, None
         if old_text is not None:
             same = dict(data, provenance=dict(data["provenance"], date=old_date))
-            if _text(same) == old_text:
+            if _text(same) == old_text or _close(json.loads(_text(same)), json.loads(old_text)):
                 return False
         atomic_write_text(path, _text(data))
         return True
@@ -538,3 +539,16 @@ def _upgrade(data: dict) -> dict:
                                 for n, v in (data.get("coefficients") or {}).items()}
         data["schema"] = SCHEMA
     return data
+
+
+def _close(a, b, rel=1e-9) -> bool:
+    """Equal JSON trees, numbers to ``rel`` relative (absolute near zero: ``rel`` times the larger)."""
+    if isinstance(a, dict) and isinstance(b, dict):
+        return a.keys() == b.keys() and all(_close(a[k], b[k], rel) for k in a)
+    if isinstance(a, list) and isinstance(b, list):
+        return len(a) == len(b) and all(_close(x, y, rel) for x, y in zip(a, b))
+    if isinstance(a, bool) or isinstance(b, bool):
+        return a == b
+    if isinstance(a, (int, float)) and isinstance(b, (int, float)):
+        return abs(a - b) <= rel * max(abs(a), abs(b), 1e-300)
+    return a == b

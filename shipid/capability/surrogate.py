@@ -101,6 +101,17 @@ class Surrogate:
                 "y_mean": self.y_mean, "y_scale": self.y_scale, "meta": self.meta}
 
     def save(self, path) -> Path:
+        """Write the surrogate, unless ``path`` holds the same one to 1e-9 relative (a rerun that another
+        BLAS build changes in the last digits leaves the file, and a git checkout, untouched)."""
+        from shipid.vessel import _close
+
+        data = json.loads(json.dumps(self.to_dict()))
+        try:
+            old = json.loads(Path(path).read_text(encoding="utf-8"))
+            if _close(data, old):
+                return Path(path)
+        except (OSError, ValueError):
+            pass
         return atomic_write_json(path, self.to_dict())
 
     @classmethod

@@ -180,7 +180,8 @@ def write_figures(result, out_dir, title="") -> dict:
     for name, fig in figs.items():
         # SVG for the figures a report quotes first; PNG for every figure
         formats = ("png", "svg") if name in ("polar", "dp_numbers") else ("png",)
-        paths[name] = save_figure(fig, out / name, formats=formats, dpi=110, tight=False)
+        # the multi-panel figure is wide: 90 dpi keeps its panels as sharp as the single polar at 110
+        paths[name] = save_figure(fig, out / name, formats=formats, dpi=90 if name == "polar_cases" else 110, tight=False)
     return paths
 
 
