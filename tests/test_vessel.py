@@ -36,6 +36,21 @@ def test_round_trip_is_bit_exact(vessel_and_file):
     assert loaded.dofs == vessel.dofs and loaded.model_kind == vessel.model_kind
 
 
+def test_save_if_changed_ignores_last_digit_noise(vessel_and_file, tmp_path):
+    """Another BLAS build moves a fit's last digits: that is the same fit, the file stays; 1e-6 is not."""
+    vessel, path = vessel_and_file
+    copy_path = tmp_path / "copy.vessel.json"
+    copy_path.write_bytes(path.read_bytes())
+    again = load_vessel(copy_path)
+    before = copy_path.read_bytes()
+    name = vessel.model.names[1]
+    value = again.coefficients[name]["value"]
+    again.coefficients[name] = dict(again.coefficients[name], value=value * (1.0 + 1e-12))
+    assert again.save_if_changed(copy_path) is False and copy_path.read_bytes() == before
+    again.coefficients[name] = dict(again.coefficients[name], value=value * (1.0 + 1e-6) + 1e-6)
+    assert again.save_if_changed(copy_path) is True
+
+
 def test_save_if_changed_ignores_only_the_date(vessel_and_file, tmp_path):
     vessel, path = vessel_and_file
     copy_path = tmp_path / "copy.vessel.json"
