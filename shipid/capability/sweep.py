@@ -209,13 +209,29 @@ def _run_case(task: dict) -> dict:
         tau_b = -dnv_l1.DYNAMIC_FACTOR * (env.wind.load(th_b, v_b) + env.drift.load(th_b, hs_b, tp_b)
                                           + env.current_load(th_b, vc_b))
         beta_b = dnv_l1.ventilation_beta(study.layout, names, study.length, hs_b, tp_b, th_b)
-        # one gauge per row and heading: held when x ≥ 1, and u = 1/x is DNV's utilisation at that row
-        x_b = gauge(tab, tau_b, beta_b, box=_U_BOX).reshape(nb, m)
+        # one gauge per row and heading: held when x ≥ 1, and u = 1/x is DNV's utilisation at that row.
+        # Only the rows up to the first above the limiting wind (+1 m/s) are tried, as the standard steps up
+        # "to the first limiting condition"; a heading that still holds there is stepped further.
+        x_b = np.zeros((nb, m))
+        winds = table[:, 1]
+        last = np.minimum(np.searchsorted(winds, np.maximum(lim.v, 0.0) + 1.0, side="right"), nb - 1)
+        done = np.zeros((nb, m), bool)
+        want = np.arange(nb)[:, None] <= last[None, :]
+        while want.any():
+            idx = np.flatnonzero(want.ravel())
+            x_b.ravel()[idx] = gauge(tab, tau_b[idx], beta_b[idx], box=_U_BOX)
+            done |= want
+            held_all = np.all((x_b >= 1.0 - 1e-7) | ~done, axis=0)
+            top = done.sum(axis=0) - 1
+            more = held_all & (top < nb - 1)
+            want = np.zeros((nb, m), bool)
+            want[np.minimum(top + 1, nb - 1)[more], np.flatnonzero(more)] = True
         ok = x_b >= 1.0 - 1e-7
         ok_all = np.cumprod(ok, axis=0).astype(bool)
         dp = np.where(ok_all, table[:, 0:1].astype(int), 0).max(axis=0)
         with np.errstate(divide="ignore"):
-            u_b = np.where(x_b > 0, np.round(1.0 / x_b, 5), np.nan)        # nan: not deliverable at any scale
+            u_b = np.where(done & (x_b > 0), np.round(1.0 / np.where(x_b > 0, x_b, 1.0), 5), np.nan)   # nan: not tried,
+            # or not deliverable at any scale
         _, _, vcs = dnv_l1.table_environment(np.maximum(lim.v, 0.0))
         _rows_details(study, shapes, case, vcs, theta_deg, lim, rows, alloc, loads)
         rows[-1]["dp_number"] = dp.astype(np.int64)
