@@ -13,9 +13,21 @@ table of τ and β on a uniform grid of x in [0, x_top], linear between the node
 from __future__ import annotations
 
 import math
+import os
 
 import numpy as np
 
+def _cache_dir() -> str:
+    """numba's cache beside the compiled simulation steps ($SHIPID_CACHE_DIR, else ~/.cache/shipid), so
+    that an install in a read-only site-packages still compiles the kernel only once."""
+    root = os.environ.get("SHIPID_CACHE_DIR")
+    if root:
+        return os.path.join(root, "numba")
+    base = os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache")
+    return os.path.join(base, "shipid", "numba")
+
+
+os.environ.setdefault("NUMBA_CACHE_DIR", _cache_dir())
 try:
     import numba
 except ImportError:                      # pragma: no cover - exercised where numba is absent
