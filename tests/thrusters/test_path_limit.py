@@ -134,3 +134,33 @@ def test_compiled_kernel_matches_the_numpy_reference(monkeypatch):
     monkeypatch.setattr(path_limit, "USE_KERNEL", False)
     _, ref = exits.polynomial_limits(shapes, c, w, d, 60.0)
     np.testing.assert_allclose(fast.v, ref.v, atol=2e-3)
+
+
+def test_mirror_symmetric_layout_gives_mirror_symmetric_limits():
+    """l5_symmetric is symmetric about the centre plane: a load mirrored in Y and N has the same limit."""
+    layout = load_thrusters(DATA / "l5_symmetric.toml")
+    shapes = case_shapes(layout, failure_cases(layout)[0], "cppp", 128)
+    pos = sorted((t.x, t.y) for t in layout.thrusters)
+    assert pos == sorted((x, -y) for x, y in pos)                       # the layout is mirror-symmetric
+    c, w, d = _paths(60, 11, True)
+    mirror = np.array([1.0, -1.0, -1.0])
+    _, lim = exits.polynomial_limits(shapes, c, w, d, 60.0)
+    _, lim_m = exits.polynomial_limits(shapes, c * mirror, w * mirror, d * mirror, 60.0)
+    np.testing.assert_allclose(lim.v, lim_m.v, atol=2e-3)
+
+
+def test_more_thrust_never_lowers_a_limit():
+    layout = load_thrusters(ROOT / "pipelines" / "container_thrusters.toml")
+    case = failure_cases(layout)[0]
+    shapes = case_shapes(layout, case, "cppp", 128)
+    c, w, d = _paths(60, 13, True)
+    _, base = exits.polynomial_limits(shapes, c, w, d, 60.0)
+    from dataclasses import replace
+
+    stronger = [replace(sh, pieces=[p * 1.2 for p in sh.pieces], t_forward=sh.t_forward * 1.2,
+                        t_reverse=sh.t_reverse * 1.2,
+                        radius_fn=(lambda phi, fn=sh.radius_fn: 1.2 * fn(phi))) for sh in shapes]
+    _, more = exits.polynomial_limits(stronger, c, w, d, 60.0)
+    held = base.v >= 0
+    assert np.all(more.v[held] >= base.v[held] - 2e-3)
+    assert np.mean(more.v[held] > base.v[held] + 1e-3) > 0.5          # and mostly raises it
