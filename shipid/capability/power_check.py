@@ -257,7 +257,8 @@ def _check_case(task):
         dp = None
         if dnv and ck.power:
             # the sweep gives u at the rows (gauges); only power sources need the row-by-row programs
-            dp, u_rows, limited_row = _table_rows(ck, theta, int(row["dp_number"]))
+            known = {k: row[f"u_BF{k}"] for k in range(1, 12) if row.get(f"u_BF{k}") is not None}
+            dp, u_rows, limited_row = _table_rows(ck, theta, int(row["dp_number"]), known)
             up.update({f"u_BF{k}": u for k, u in u_rows.items()})
             if limited_row is not None:
                 up["dp_number"] = dp
@@ -305,14 +306,18 @@ def _check_case(task):
     return {"case": case.name, "updates": updates, "allocation": alloc, "loads": loads, "replaced": replaced, "cost": cost}
 
 
-def _table_rows(ck, theta, dp_search):
+def _table_rows(ck, theta, dp_search, known=None):
     """(DP number, {row: u}, first row the power fails or None) for one dnv-l1 heading: rows 1, 2, … in
-    order up to the first that fails (thrust or power)."""
+    order up to the first that fails (thrust or power).  ``known``: u per row from the sweep's gauges
+    (then no utilisation LPs are solved for those rows)."""
     u_rows, dp, limited = {}, 0, None
+    known = known or {}
     for row in dnv_l1.TABLE_2_1[1:]:
         bf = int(row[0])
         tau, beta = ck.demand_row(theta, row)
-        u = ck.utilisation(tau, beta)[0]
+        u = known.get(bf)
+        if u is None:
+            u = ck.utilisation(tau, beta)[0]
         u_rows[bf] = round(float(u), 5) if np.isfinite(u) else None      # None: not deliverable at any scale
         if bf > dp_search:          # the search's DP number (thrust) stops here; u > 1 up to rounding
             break

@@ -12,7 +12,8 @@ from shipid.capability.outputs import add_dp_wind, apply_ranges, order_columns
 
 __all__ = ["verify_result", "needs_checks"]
 
-_ROW_KEYS = ("current", "direction_deg", "max_wind", "holds_without_wind", "dp_number", "capped", "beyond_range")
+_ROW_KEYS = ("current", "direction_deg", "max_wind", "holds_without_wind", "dp_number", "capped", "beyond_range",
+             *(f"u_BF{k}" for k in range(1, 12)))
 
 
 def needs_checks(study) -> bool:
