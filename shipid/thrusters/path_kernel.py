@@ -296,31 +296,15 @@ def _barrier_rows_py(A, b, R, G, z0, prow, kind, pc, pw, pd, pbeta, grid_top, tt
                     dec += dy[k, 0] ** 2 * hh[k, 0] + 2.0 * dy[k, 0] * dy[k, 1] * hh[k, 1] + dy[k, 1] ** 2 * hh[k, 2]
                 dx = -(rx + jx[0] * dl[0] + jx[1] * dl[1] + jx[2] * dl[2]) / hx
                 dec += hx * dx * dx
-                # fraction to the boundary
-                amax = math.inf
-                for k in range(t):
-                    for j in range(kk):
-                        ad = A[r, k, j, 0] * dy[k, 0] + A[r, k, j, 1] * dy[k, 1]
-                        if ad > 0.0:
-                            sl = b[r, k, j] - A[r, k, j, 0] * y[k, 0] - A[r, k, j, 1] * y[k, 1]
-                            amax = min(amax, sl / ad)
-                    if R[r, k] > 0.0:
-                        d2 = dy[k, 0] ** 2 + dy[k, 1] ** 2
-                        if d2 > 0.0:
-                            nr2 = y[k, 0] ** 2 + y[k, 1] ** 2
-                            q = (R[r, k] - math.sqrt(nr2)) * (R[r, k] + math.sqrt(nr2))
-                            yd = y[k, 0] * dy[k, 0] + y[k, 1] * dy[k, 1]
-                            amax = min(amax, (-yd + math.sqrt(yd * yd + d2 * q)) / d2)
-                if dx > 0.0:
-                    amax = min(amax, (X - x) / dx)
-                elif dx < 0.0:
-                    amax = min(amax, (X + x) / -dx)
-                alpha = min(1.0, 0.99 * amax)
-                for _bt in range(6):
+                # fraction to the boundary; rounding can still put the point on it at large t: halve there
+                alpha = min(1.0, 0.99 * _max_step(A, b, R, r, y, dy, x, dx, X))
+                inside = False
+                for _bt in range(7):
                     if _inside(A, b, R, r, y, dy, alpha, x, dx, X):
+                        inside = True
                         break
                     alpha *= 0.5
-                if not _inside(A, b, R, r, y, dy, alpha, x, dx, X):
+                if not inside:
                     alpha = 0.0
                 # residual line search on curved paths
                 e0 = em
