@@ -138,7 +138,10 @@ def csv_text(frame) -> str:
             if v.dtype.kind == "f":
                 data.append(np.array(["" if x != x else "%.6g" % x for x in v.to_numpy()], dtype=object))
             else:
-                data.append(v.astype(object).where(v.notna(), "").map(_csv_field).to_numpy())
+                # few distinct labels (case, thruster, ...): quote each once, then index
+                codes, uniques = pd.factorize(v, use_na_sentinel=True)
+                fields = np.array([_csv_field(x) for x in uniques] + [""], dtype=object)
+                data.append(fields[codes])
     fmt = ",".join(parts)
     buf = io.StringIO()
     buf.write(",".join(_csv_field(str(c)) for c in cols) + "\n")

@@ -110,7 +110,8 @@ def _rows_details(study, shapes, case, current, theta_deg, lim, rows, alloc, loa
 
 
 def _columns(parts) -> dict:
-    """Concatenate dicts of column arrays into one dict of plain lists (JSON for the resume cache)."""
+    """Concatenate dicts of column arrays into one dict of columns: numeric arrays as they are, others as
+    plain lists (what the resume cache of :mod:`shipid.execute` stores)."""
     if not parts:
         return {}
     keys = list(parts[0])
@@ -121,10 +122,10 @@ def _columns(parts) -> dict:
         cols = [np.asarray(p[key]) if key in p else np.full(len(next(iter(p.values()))), np.nan, dtype=object)
                 for p in parts]
         col = np.concatenate([c.astype(object) if c.dtype == object else c for c in cols]) if len(cols) > 1 else cols[0]
-        if col.dtype == object or (col.dtype.kind == "f" and np.isnan(col).any()):
-            out[key] = [None if (isinstance(x, float) and x != x) else x for x in col.tolist()]   # JSON: no NaN
+        if col.dtype == object:
+            out[key] = [None if (isinstance(x, float) and x != x) else x for x in col.tolist()]
         else:
-            out[key] = col.tolist()
+            out[key] = col        # numeric: the resume cache stores the array as it is
     return out
 
 

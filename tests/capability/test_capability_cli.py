@@ -27,7 +27,7 @@ def test_cli_end_to_end(tmp_path):
     cap = read_table(out / "capability.csv")
     assert {"case", "current", "direction_deg", "max_wind"} <= set(cap.columns)
     assert set(cap["current"]) == {0.0, 1.0} and cap["direction_deg"].nunique() == 12
-    assert len(list((out / ".cases").glob("*.json"))) == cap["case"].nunique()
+    assert len(list((out / ".cases").glob("*.npz"))) == cap["case"].nunique()
     assert "max_wind [m/s]" in pd.read_csv(out / "capability.csv").columns
 
 

@@ -31,4 +31,4 @@ def test_changed_vessel_file_is_recomputed(tmp_path):
     second = read_table(out / "capability.csv")["max_wind"].to_numpy()
     assert len(first) == len(second) == 8
     assert (abs(first - second) > 0.05).any(), (first, second)
-    assert len(list((out / ".cases").glob("*.json"))) == 2
+    assert len(list((out / ".cases").glob("*.npz"))) == 2

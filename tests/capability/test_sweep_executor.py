@@ -10,7 +10,7 @@ def test_run_tasks_resumes_from_cache(tmp_path):
     keys = [f"k{i}" for i in range(4)]
     first = run_tasks(_square, range(4), cache_dir=tmp_path, keys=keys, progress=False)
     assert [r["y"] for r in first] == [0, 1, 4, 9]
-    (tmp_path / "k2.json").unlink()                      # as if interrupted before case 2 finished
+    (tmp_path / "k2.npz").unlink()                      # as if interrupted before case 2 finished
     calls = []
 
     def counting(x):
@@ -21,3 +21,43 @@ def test_run_tasks_resumes_from_cache(tmp_path):
     assert calls == [2] and again == first
     pooled = run_tasks(_square, range(4), scheduler="processes:2", progress=False)
     assert pooled == first
+
+
+def test_cache_codec_is_exact_and_never_unpickles(tmp_path):
+    import numpy as np
+    import pytest
+
+    from shipid.execute import decode_result, encode_result
+
+    rng = np.random.default_rng(3)
+    floats = rng.normal(size=50).tolist()
+    value = {
+        "case": "AZ1 failed", "n": 7, "short": [1.5, None],
+        "rows": {"v": floats, "gap": [None if i % 3 else x for i, x in enumerate(floats)],
+                 "k": list(range(40)), "ok": [bool(i % 2) for i in range(40)], "name": ["BT1", "AZ,2"] * 20,
+                 "mixed": [1, 2.5] * 10, "nan": [float("nan")] + floats},
+    }
+    back = decode_result(encode_result(value))
+    assert back["rows"]["v"] == floats and all(type(x) is float for x in back["rows"]["v"])
+    assert back["rows"]["gap"] == value["rows"]["gap"]
+    assert back["rows"]["k"] == value["rows"]["k"] and type(back["rows"]["k"][0]) is int
+    assert back["rows"]["ok"] == value["rows"]["ok"] and back["rows"]["name"] == value["rows"]["name"]
+    assert back["rows"]["mixed"] == value["rows"]["mixed"] and type(back["rows"]["mixed"][0]) is int
+    assert np.isnan(back["rows"]["nan"][0]) and back["rows"]["nan"][1:] == floats
+    assert {k: back[k] for k in ("case", "n", "short")} == {k: value[k] for k in ("case", "n", "short")}
+    # an object array (what a pickle would carry) is refused, not loaded
+    path = tmp_path / "evil.npz"
+    np.savez(path, __meta__=np.frombuffer(b"{}", np.uint8), a0=np.array([object()], dtype=object))
+    with pytest.raises(ValueError):
+        decode_result(path)
+
+
+def test_cache_codec_keeps_numpy_arrays():
+    import numpy as np
+
+    from shipid.execute import decode_result, encode_result
+
+    a = np.array([1.0, np.nan, 3.0])
+    back = decode_result(encode_result({"v": a, "i": np.arange(3), "s": np.array(["x", "y"])}))
+    assert np.array_equal(back["v"], a, equal_nan=True) and back["v"].dtype == np.float64
+    assert back["i"].tolist() == [0, 1, 2] and back["s"].tolist() == ["x", "y"]
