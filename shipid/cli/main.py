@@ -9,7 +9,7 @@ from shipid.errors import FitError, InputError, ModelSpecError
 EXIT_USAGE = 2
 
 _COMMANDS = ("shipid.cli.fit", "shipid.cli.predict", "shipid.cli.compare", "shipid.cli.run", "shipid.cli.demo",
-             "shipid.cli.vessel")
+             "shipid.cli.vessel", "shipid.cli.show", "shipid.cli.check")
 _OPTIONAL_COMMANDS = ("shipid.capability.cli", "shipid.cli.manoeuvre", "shipid.dp.cli", "shipid.mooring.cli")
 
 
@@ -17,6 +17,15 @@ class _Parser(argparse.ArgumentParser):
     def error(self, message):  # argparse's own usage errors: status 2 as well
         self.print_usage(sys.stderr)
         self.exit(EXIT_USAGE, f"{self.prog}: error: {message}\n")
+
+
+def _message(exc) -> str:
+    """The error's text; a mistake in an option names the option as such (not as a column)."""
+    text = str(exc)
+    column = getattr(exc, "column", None)
+    if isinstance(exc, InputError) and isinstance(column, str) and column.startswith("-"):
+        text = text.replace(f"column '{column}'", f"option {column}", 1)
+    return text
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -53,7 +62,7 @@ def main(argv=None) -> int:
     try:
         return int(args.func(args) or 0)
     except (InputError, ModelSpecError, FitError) as exc:
-        print(f"shipid {args.command}: error: {exc}", file=sys.stderr)
+        print(f"shipid {args.command}: error: {_message(exc)}", file=sys.stderr)
         return EXIT_USAGE
     except (IsADirectoryError, NotADirectoryError, PermissionError, FileNotFoundError) as exc:
         # an output (or input) path the system refuses: the user's to correct, nothing was written
