@@ -1,11 +1,17 @@
 """Fit speed against the physical limit: one least-squares solve of the same design matrix.
 
-Campaign: 100 runs x 2000 samples (4 DOF, synthetic, harmonic PMM kinematics).  Reported:
-  fit / lstsq   — shipid's whole fit (design matrix, two weighted solves with refinement, covariance,
-                  diagnostics, result) over a bare numpy.linalg.lstsq on the stacked, weighted design
-                  matrix of the same problem (goal: <= 3, and well under a second);
+Campaign: 100 runs x 2000 samples (4 DOF, synthetic, harmonic PMM kinematics).  The limit is the
+cheapest exact solve of the same problem: the normal equations AᵀA x = Aᵀy of the stacked, weighted
+design matrix by Cholesky (scipy.linalg.cho_factor / cho_solve, columns scaled) — forming AᵀA is the O(n p²) work any
+solver must do once.  (numpy.linalg.lstsq, an SVD of A, is printed too: the fit beats it, so it is not
+the limit.)  Reported, as ratios to the Cholesky solve:
+  fit (ols)    — shipid's whole fit (design matrix, two weighted solves with refinement, covariance,
+                 diagnostics, result) with OLS;
+  fit (auto)   — the same with the default estimator (OLS, physical signs where they cost nothing);
+  design       — building the design matrix alone;
   read / pandas — read_campaign on the CSV folder over pandas.read_csv of the same timeseries.csv.
 Usage: python benchmarks/bench_fit.py [--runs 100] [--samples 2000] [--repeat 3]
+(on a shared machine set OPENBLAS_NUM_THREADS=1: thread contention makes small LAPACK calls erratic)
 """
 from __future__ import annotations
 
@@ -18,12 +24,13 @@ from pathlib import Path
 
 import numpy as np
 import pandas as pd
+import scipy.linalg
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from shipid.data import read_campaign, write_campaign_csv  # noqa: E402
 from shipid.synthetic import example_particulars, pmm_samples, standard_test_matrix, synthesize_campaign  # noqa: E402
-from shipid.identify import OLS, fit_model  # noqa: E402
+from shipid.identify import OLS, AutoLS, fit_model  # noqa: E402
 from shipid.identify.fit import build_design  # noqa: E402
 from shipid.models import make_model  # noqa: E402
 
@@ -61,15 +68,33 @@ def main(argv=None):
     for kind in ("lagrangian", "abkowitz"):
         campaign, model, runs, samples = campaign_of(args.runs, args.samples, kind)
         fit_time = best_of(lambda: fit_model(campaign, model, OLS()), args.repeat)
+        auto_time = best_of(lambda: fit_model(campaign, model, AutoLS()), args.repeat)
         design = build_design(model, campaign)
         weights = {d: 1.0 / np.mean(design.target[d] ** 2) for d in model.dofs}
         A, y = design.dense(weights)
+        excited = np.any(A != 0.0, axis=0)  # an unexcited column would make AᵀA singular
+        A = np.asfortranarray(A[:, excited])
+
+        def cholesky():
+            # columns scaled to unit norm (O(p²), free) so that the factorisation does not fail on scale
+            # alone; a 1e-12 jitter on the unit diagonal keeps it defined where the campaign leaves a
+            # direction undetermined (the fit handles those by its rank tolerance instead)
+            G = A.T @ A
+            d = 1.0 / np.sqrt(np.diag(G))
+            factor = scipy.linalg.cho_factor(G * np.outer(d, d) + 1e-12 * np.eye(len(d)))
+            return d * scipy.linalg.cho_solve(factor, d * (A.T @ y))
+
+        chol_time = best_of(cholesky, args.repeat)
         lstsq_time = best_of(lambda: np.linalg.lstsq(A, y, rcond=None), args.repeat)
         design_time = best_of(lambda: build_design(model, campaign), args.repeat)
-        report[kind] = {"rows": int(A.shape[0]), "columns": int(A.shape[1]), "fit_s": fit_time, "design_s": design_time,
-                        "lstsq_s": lstsq_time, "fit_over_lstsq": fit_time / lstsq_time}
-        print(f"{kind:10s}: design {A.shape[0]}x{A.shape[1]}  fit {fit_time * 1e3:7.1f} ms  "
-              f"(design {design_time * 1e3:6.1f} ms)  lstsq {lstsq_time * 1e3:7.1f} ms  ratio fit/lstsq = {fit_time / lstsq_time:.2f}")
+        report[kind] = {"rows": int(A.shape[0]), "columns": int(A.shape[1]), "fit_s": fit_time, "fit_auto_s": auto_time,
+                        "design_s": design_time, "cholesky_s": chol_time, "lstsq_s": lstsq_time,
+                        "fit_over_cholesky": fit_time / chol_time, "fit_auto_over_cholesky": auto_time / chol_time,
+                        "design_over_cholesky": design_time / chol_time, "lstsq_over_cholesky": lstsq_time / chol_time}
+        print(f"{kind:10s}: design {A.shape[0]}x{A.shape[1]}  Cholesky of AᵀA {chol_time * 1e3:7.1f} ms  ratios to it: "
+              f"fit (ols) {fit_time / chol_time:5.2f}  fit (auto) {auto_time / chol_time:5.2f}  "
+              f"design alone {design_time / chol_time:5.2f}  lstsq {lstsq_time / chol_time:5.2f}  "
+              f"(fit {fit_time * 1e3:.1f} ms, auto {auto_time * 1e3:.1f} ms)")
     with tempfile.TemporaryDirectory() as tmp:
         folder = write_campaign_csv(Path(tmp) / "c", campaign.particulars.to_dict(), runs,
                                     campaign.samples.drop(columns=["udot", "vdot", "pdot", "rdot"]), float_format="%.8g")

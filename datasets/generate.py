@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 """Generate the two synthetic PMM (captive model test) campaigns shipped in ``datasets/``, the
-free-running trials of the container ship (``container_free_running``) and the low-speed captive
-campaign of a semi-submersible drilling rig (``semisub_rig``).
+free-running trials of the container ship (``container_free_running``), the low-speed captive
+campaign of a semi-submersible drilling rig (``semisub_rig``) and, through ``kvlcc2.py``, the static
+captive table of the KVLCC2 tanker (``kvlcc2_static``).
 
 The campaigns are produced from two published manoeuvring models, re-implemented here from the
 coefficient tables in ``shared/reference/coefficients.md`` (values read from Fossen's MSS toolbox,
@@ -47,6 +48,14 @@ oscillations and steady rotations.  Its forces are tau_H = -M_A nu_dot - C_A(nu)
 with the added mass and linear damping of Fossen's MSS rig Froude-scaled to this displacement and the
 quadratic drag of the submerged columns and pontoons.  See :class:`SemiSubmersible`.
 
+Roll decay and KVLCC2
+---------------------
+The container campaign ends with two roll-decay runs (free in roll from 10 deg, captive in surge, sway
+and yaw, at 0.35 U0 and U0; :func:`roll_decay_matrix`), appended with their own noise stream so that every
+other run is unchanged.  ``kvlcc2_static`` is the KVLCC2 tanker's static captive table (MMG standard
+method, L7 model, prime), made by ``datasets/kvlcc2.py`` (:func:`_kvlcc2`), whose identities join the
+self-check.
+
 Usage::
 
     python datasets/generate.py [--out DIR] [--seed 1]
@@ -56,6 +65,7 @@ Only numpy and pandas are needed.  Output is deterministic for a given seed.
 from __future__ import annotations
 
 import argparse
+import importlib.util
 import json
 import sys
 from dataclasses import dataclass
@@ -83,6 +93,11 @@ __all__ = [
     "semisub_test_matrix",
     "rig_kinematics",
     "semisub_campaign",
+    "RollDecaySpec",
+    "roll_decay_matrix",
+    "captive_roll_acceleration",
+    "simulate_roll_decay",
+    "roll_decay_closed_form",
     "main",
 ]
 
@@ -610,13 +625,24 @@ def _runs_table(specs: list[RunSpec], notes: list[str]) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
-def _add_noise(ts: pd.DataFrame, ship, rng: np.random.Generator, kin_cols: list[str]) -> pd.DataFrame:
-    """Add zero-mean Gaussian measurement noise (see module constants and README)."""
-    out = ts.copy()
-    n = len(ts)
+def _force_sigma(ts: pd.DataFrame, ship) -> dict[str, float]:
+    """Force noise sigma of each DOF (N, N m): 1 % of its spread over ``ts`` plus the absolute floor."""
+    out = {}
     for j, dof in enumerate(ship.dofs):
         ref = 0.5 * ship.rho * ship.U0**2 * ship.L ** (2 + int(ship.rotational[j]))
-        sigma = FORCE_NOISE_REL * ts[dof].std() + FORCE_NOISE_ABS * ref
+        out[dof] = FORCE_NOISE_REL * ts[dof].std() + FORCE_NOISE_ABS * ref
+    return out
+
+
+def _add_noise(ts: pd.DataFrame, ship, rng: np.random.Generator, kin_cols: list[str],
+               force_sigma: dict[str, float] | None = None) -> pd.DataFrame:
+    """Add zero-mean Gaussian measurement noise (see module constants and README).  ``force_sigma``
+    (N, N m per DOF) replaces the sigmas computed from ``ts`` itself (runs added to a campaign keep its noise)."""
+    out = ts.copy()
+    n = len(ts)
+    sigmas = _force_sigma(ts, ship) if force_sigma is None else force_sigma
+    for dof in ship.dofs:
+        sigma = sigmas[dof]
         out[dof] = ts[dof] + sigma * rng.standard_normal(n)
     groups = ts.groupby("run", sort=False)
     for col in kin_cols:
@@ -685,7 +711,143 @@ def generate_campaign(name: str, seed: int = 1) -> tuple[dict, pd.DataFrame, pd.
     truth = pd.concat(frames, ignore_index=True)
     kin_cols = ["v", "p", "r", "phi"] if four_dof else ["v", "r"]
     measured = _add_noise(truth.drop(columns=[c for c in truth if c.endswith("dot")]), ship, rng, kin_cols)
-    return ship.vessel(), _runs_table(specs, notes), measured, truth
+    runs = _runs_table(specs, notes)
+    if four_dof:
+        runs, measured, truth = _with_roll_decay(ship, runs, measured, truth, seed)
+    return ship.vessel(), runs, measured, truth
+
+
+# ------------------------------------------------------------------------------------------------
+# Roll decay (container ship): free in roll, captive in surge, sway and yaw
+# ------------------------------------------------------------------------------------------------
+ROLL_DECAY_DT = 0.05            # s, RK4 step (two steps per sample)
+ROLL_DECAY_NOISE_STREAM = 4     # default_rng([seed, 4]): the other runs keep their noise bit for bit
+
+
+@dataclass(frozen=True)
+class RollDecaySpec:
+    """A roll-decay run: carriage speed U (m/s), initial heel phi0 (deg, released from rest at t = 0),
+    recorded duration (s)."""
+
+    U: float
+    phi0_deg: float
+    duration: float = 200.0
+
+
+def roll_decay_matrix() -> list[RollDecaySpec]:
+    """Free roll from 10 deg at 0.35 U0 and at U0 (the roll damping K_p p' of the set grows with U)."""
+    U0 = ContainerShip.U0
+    return [RollDecaySpec(round(0.35 * U0, 4), 10.0), RollDecaySpec(U0, 10.0)]
+
+
+def captive_roll_acceleration(ship: ContainerShip, u, p, phi, n) -> np.ndarray:
+    """p_dot (rad/s^2) of the hull free in roll only: u (m/s) held, v = r = 0 held by the carriage, delta = 0.
+
+    With v_dot = r_dot = 0 the roll row of the published M_total nu_dot = F is (Ix + Jx) p_dot = K(u, 0, p, 0, phi);
+    the sway and yaw rows are the carriage's constraint forces.
+    """
+    u, p, phi, n = np.broadcast_arrays(*(np.asarray(a, float) for a in (u, p, phi, n)))
+    z = np.zeros_like(u)
+    F, _ = ship.published_forces(u, z, p, z, phi, z, n)
+    return F[..., 2] / (ship.M_RB[2, 2] + ship.M_A[2, 2])
+
+
+def simulate_roll_decay(ship: ContainerShip, specs: list[RollDecaySpec], duration: float | None = None) -> dict:
+    """Integrate the captive roll equation (RK4 at ROLL_DECAY_DT, all runs at once) from phi0, p = 0: the
+    self-check's reference for :func:`roll_decay_closed_form`, which gives the written runs.
+
+    Returns n (1/s, per run: the self-propulsion rps at U, rounded to 0.001 as the other runs) and arrays
+    (runs x samples at FS) t (s), p (rad/s), phi (rad), pdot (rad/s^2); ``duration`` (s) overrides the specs'.
+    """
+    m = len(specs)
+    u = np.array([s.U for s in specs])
+    n_rps = np.round(ship.self_propulsion_rps(u), 3)
+    t_end = max(s.duration for s in specs) if duration is None else duration
+    n_steps = int(round(t_end / ROLL_DECAY_DT))
+    per_sample = int(round(1.0 / (FS * ROLL_DECAY_DT)))
+    y = np.column_stack([np.zeros(m), np.deg2rad([s.phi0_deg for s in specs])])      # p, phi
+
+    def rhs(y):
+        return np.column_stack([captive_roll_acceleration(ship, u, y[:, 0], y[:, 1], n_rps), y[:, 0]])
+
+    keep = []
+    for k in range(n_steps + 1):
+        if k % per_sample == 0:
+            keep.append(y.copy())
+        if k == n_steps:
+            break
+        k1 = rhs(y)
+        k2 = rhs(y + 0.5 * ROLL_DECAY_DT * k1)
+        k3 = rhs(y + 0.5 * ROLL_DECAY_DT * k2)
+        k4 = rhs(y + ROLL_DECAY_DT * k3)
+        y = y + ROLL_DECAY_DT / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+    states = np.stack(keep, axis=1)                        # runs x samples x (p, phi)
+    p, phi = states[..., 0], states[..., 1]
+    t = np.arange(p.shape[1]) / FS
+    pdot = captive_roll_acceleration(ship, u[:, None], p, phi, n_rps[:, None])
+    return dict(n=n_rps, t=np.broadcast_to(t, p.shape), p=p, phi=phi, pdot=pdot)
+
+
+def roll_decay_closed_form(ship: ContainerShip, spec: RollDecaySpec, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(phi (rad), p (rad/s)) of a roll-decay run at times t (s), the exact solution of the captive roll equation.
+
+    At v = r = delta = 0 every published roll term but K_p p' and the heel terms vanishes (FN = 0 at alpha_R = 0),
+    so p_dot = c_p p + c_phi phi is linear (the self-check verifies it on the full published moment) and, released
+    from rest, phi = phi0 exp(-s t) (cos(wd t) + s/wd sin(wd t)), p = -phi0 (w0^2/wd) exp(-s t) sin(wd t) with
+    s = -c_p/2, w0^2 = -c_phi, wd^2 = w0^2 - s^2.
+    """
+    n = float(np.round(ship.self_propulsion_rps(spec.U), 3))
+    c_p = float(captive_roll_acceleration(ship, spec.U, 1.0, 0.0, n))
+    c_phi = float(captive_roll_acceleration(ship, spec.U, 0.0, 1.0, n))
+    s, w0sq = -c_p / 2, -c_phi
+    wd = np.sqrt(w0sq - s**2)
+    phi0 = np.deg2rad(spec.phi0_deg)
+    decay = np.exp(-s * t)
+    return phi0 * decay * (np.cos(wd * t) + s / wd * np.sin(wd * t)), -phi0 * (w0sq / wd) * decay * np.sin(wd * t)
+
+
+def _with_roll_decay(ship: ContainerShip, runs: pd.DataFrame, measured: pd.DataFrame, truth: pd.DataFrame,
+                     seed: int) -> tuple[pd.DataFrame, pd.DataFrame, pd.DataFrame]:
+    """Append the roll-decay runs to the container campaign's tables (runs, noisy samples, truth).
+
+    Motion: the exact solution of the captive roll equation (:func:`roll_decay_closed_form`; the self-check
+    integrates the full published equation by RK4 and compares).  Forces: tau_H = F - M_A nu_dot + C_RB nu with nu_dot = (0, 0, p_dot, 0), as for every captive run; in the free
+    roll DOF that is K = Ix p_dot (the rigid-body inertia moment, the self-check verifies it).  Noise as for the
+    other runs, with the campaign's force sigmas (from the runs before these) and its own stream.
+    """
+    specs = roll_decay_matrix()
+    first = len(runs) + 1
+    frames, rows = [], []
+    for i, spec in enumerate(specs):
+        t = np.arange(int(round(spec.duration * FS)) + 1) / FS
+        phi, p = roll_decay_closed_form(ship, spec, t)
+        zero = np.zeros_like(t)
+        u = np.full_like(t, spec.U)
+        n_rps = float(np.round(ship.self_propulsion_rps(spec.U), 3))
+        pdot = captive_roll_acceleration(ship, u, p, phi, n_rps)
+        nu = np.column_stack([u, zero, p, zero])
+        nudot = np.column_stack([zero, zero, pdot, zero])
+        tau, thrust = ship.hull_forces(nu, nudot, phi, zero, n_rps)
+        run_id = f"R{first + i:03d}"
+        df = pd.DataFrame({"run": run_id, "t": t, "u": u, "v": zero, "p": p, "r": zero, "phi": phi, "delta": zero})
+        df["n"] = n_rps
+        df["thrust"] = thrust
+        for j, dof in enumerate(ship.dofs):
+            df[dof] = tau[:, j]
+        for col, values in (("udot", zero), ("vdot", zero), ("pdot", pdot), ("rdot", zero)):
+            df[col] = values
+        frames.append(df)
+        rows.append(dict(run=run_id, test_type="other", U=spec.U, beta_deg=np.nan, phi_deg=np.nan, amplitude=np.nan,
+                         omega=np.nan, delta_deg=np.nan,
+                         note=(f"roll decay: free in roll from phi0 = {spec.phi0_deg:g} deg, p = 0 at t = 0; u = U, v = r = 0 "
+                               f"held (captive in surge, sway and yaw), delta = 0; n={n_rps:.3f} rps "
+                               "(self-propulsion point at U)")))
+    decay = pd.concat(frames, ignore_index=True)
+    rng = np.random.default_rng([seed, ROLL_DECAY_NOISE_STREAM])
+    noisy = _add_noise(decay.drop(columns=["udot", "vdot", "pdot", "rdot"]), ship, rng, ["v", "p", "r", "phi"],
+                       force_sigma=_force_sigma(truth, ship))
+    return (pd.concat([runs, pd.DataFrame(rows)], ignore_index=True), pd.concat([measured, noisy], ignore_index=True),
+            pd.concat([truth, decay], ignore_index=True))
 
 
 def write_campaign(out: Path, name: str, vessel: dict, runs: pd.DataFrame, ts: pd.DataFrame) -> None:
@@ -1363,6 +1525,8 @@ def self_check(n_states: int = 200, seed: int = 12345, verbose: bool = True) -> 
         raise SelfCheckError(f"kinematics: analytic acceleration differs from d/dt by {worst:.2e}")
     res["kinematics d/dt (central differences)"] = worst
     res.update(_semisub_self_check(rng, n_states))
+    res.update(_roll_decay_self_check(c))
+    res.update(_kvlcc2_self_check())
     if verbose:
         for key, val in res.items():
             print(f"  self-check {key:42s} max rel. error {val:.2e}  OK")
@@ -1420,15 +1584,91 @@ def _semisub_self_check(rng: np.random.Generator, n_states: int) -> dict[str, fl
     return res
 
 
+def _roll_decay_self_check(ship: ContainerShip) -> dict[str, float]:
+    """The roll-decay runs: the captive roll moment at v = r = delta = 0 is linear in (p, phi) (so the closed
+    form applies), RK4 reproduces the closed-form decay, and the hull moment of the free roll DOF is the
+    rigid-body inertia moment, K = Ix p_dot."""
+    res = {}
+    specs = roll_decay_matrix()
+    rng = np.random.default_rng(777)
+    worst = 0.0
+    for spec in specs:
+        n = float(np.round(ship.self_propulsion_rps(spec.U), 3))
+        p, phi = rng.uniform(-0.05, 0.05, 50), np.deg2rad(rng.uniform(-15, 15, 50))
+        c_p = captive_roll_acceleration(ship, spec.U, 1.0, 0.0, n)
+        c_phi = captive_roll_acceleration(ship, spec.U, 0.0, 1.0, n)
+        exact = captive_roll_acceleration(ship, spec.U, p, phi, n)
+        worst = max(worst, float(np.max(np.abs(exact - (c_p * p + c_phi * phi)) / np.abs(exact).max())))
+    res["roll decay: captive K linear in p, phi"] = _check_identity_value("roll decay linearity", worst, 1e-12)
+    sim = simulate_roll_decay(ship, specs, duration=40.0)
+    worst = 0.0
+    for i, s in enumerate(specs):
+        phi, p = roll_decay_closed_form(ship, s, sim["t"][i])
+        worst = max(worst, float(np.max(np.abs(sim["phi"][i] - phi)) / np.abs(phi).max()),
+                    float(np.max(np.abs(sim["p"][i] - p)) / np.abs(p).max()))
+    res["roll decay: RK4 vs closed form"] = _check_identity_value("roll decay RK4 vs closed form", worst, 1e-6)
+    i = len(specs) - 1
+    zero = np.zeros(sim["p"].shape[1])
+    nu = np.column_stack([np.full_like(zero, specs[i].U), zero, sim["p"][i], zero])
+    nudot = np.column_stack([zero, zero, sim["pdot"][i], zero])
+    tau, _ = ship.hull_forces(nu, nudot, sim["phi"][i], zero, sim["n"][i])
+    res["roll decay: K = Ix p_dot"] = _check_identity(
+        "roll decay hull moment = rigid-body inertia moment", tau[:, 2], ship.M_RB[2, 2] * sim["pdot"][i],
+        np.abs(tau[:, 2]).max())
+    return res
+
+
+def _check_identity_value(label: str, err: float, tol: float) -> float:
+    if not np.isfinite(err) or err > tol:
+        raise SelfCheckError(f"{label}: relative error {err:.3e} > {tol:g}")
+    return float(err)
+
+
+def _kvlcc2():
+    """datasets/kvlcc2.py as a module, loaded by path (this script is itself loaded by path in the tests)."""
+    name = "shipid_dataset_kvlcc2"
+    if name not in sys.modules:
+        spec = importlib.util.spec_from_file_location(name, Path(__file__).resolve().parent / "kvlcc2.py")
+        module = importlib.util.module_from_spec(spec)
+        sys.modules[name] = module           # its dataclasses look themselves up there
+        spec.loader.exec_module(module)
+    return sys.modules[name]
+
+
+def _kvlcc2_self_check(n_states: int = 200) -> dict[str, float]:
+    """The KVLCC2 MMG model's own identities (kvlcc2.self_check) and its rigid-body terms against the 6-DOF
+    rigid-body matrix and Kirchhoff's equations (the MMG's left-hand sides, CG at xG forward of midship)."""
+    kv = _kvlcc2()
+    try:
+        res = kv.self_check()
+    except kv.KVLCC2CheckError as exc:
+        raise SelfCheckError(str(exc)) from None
+    ship = kv.KVLCC2()
+    idx = [0, 1, 5]
+    M6 = _rigid_body_mass_6dof(ship.mass, np.array([ship.xG, 0.0, 0.0]), np.diag([ship.IzG, ship.IzG, ship.IzG]))
+    res["kvlcc2 M_RB vs 6-DOF rigid body"] = _check_identity(
+        "kvlcc2 M_RB from the 6-DOF rigid-body matrix", ship.M_RB, M6[np.ix_(idx, idx)], np.abs(M6).max())
+    rng = np.random.default_rng(4321)
+    nu6 = np.zeros((n_states, 6))
+    nu6[:, idx] = np.column_stack([rng.uniform(0.5, 1.3, n_states), rng.uniform(-0.6, 0.6, n_states),
+                                   rng.uniform(-0.1, 0.1, n_states)])
+    C6 = _coriolis_kirchhoff(M6, nu6)
+    res["kvlcc2 C_RB vs Kirchhoff"] = _check_identity(
+        "kvlcc2 C_RB nu from Kirchhoff's equations", ship.coriolis_rb(nu6[:, 0], nu6[:, 1], nu6[:, 5]), C6[:, idx],
+        np.abs(C6).max())
+    return res
+
+
 # ------------------------------------------------------------------------------------------------
 # Command line
 # ------------------------------------------------------------------------------------------------
 def main(argv: list[str] | None = None) -> int:
-    """Run the self-check, generate the campaigns and the free-running trials, write them under ``--out``."""
+    """Run the self-check, generate the campaigns, the free-running trials and the KVLCC2 table, write them
+    under ``--out``."""
     parser = argparse.ArgumentParser(
         description="Generate the synthetic PMM campaigns container_son_nomoto and mariner, the container's "
-                    "free-running trials container_free_running and the semi-submersible's low-speed campaign "
-                    "semisub_rig.",
+                    "free-running trials container_free_running, the semi-submersible's low-speed campaign "
+                    "semisub_rig and the KVLCC2 static captive table kvlcc2_static.",
         epilog="example: python datasets/generate.py --out datasets --seed 1")
     parser.add_argument("--out", type=Path, default=Path(__file__).resolve().parent,
                         help="output folder (default: the folder holding this script)")
@@ -1457,6 +1697,9 @@ def main(argv: list[str] | None = None) -> int:
     size = (args.out / SEMISUB_NAME / "timeseries.csv").stat().st_size
     print(f"{SEMISUB_NAME}: {len(runs)} runs, {len(ts)} samples, timeseries.csv {size / 1e6:.2f} MB "
           f"-> {args.out / SEMISUB_NAME}")
+    kv = _kvlcc2()
+    info = kv.write_static_campaign(args.out, seed=args.seed)
+    print(f"{kv.NAME}: {info['runs']} static runs (static.csv, truth.csv) -> {info['folder']}")
     return 0
 
 

@@ -15,6 +15,7 @@ __all__ = [
     "PipelineError",
     "ModelSpecError",
     "FitError",
+    "CampaignWarning",
 ]
 
 
@@ -59,6 +60,11 @@ class InputError(ShipIdError, ValueError):
 
 class CampaignError(InputError):
     """A PMM campaign (folder or HDF5 file) is malformed."""
+
+
+class CampaignWarning(UserWarning):
+    """A campaign reads, but something in it looks like a unit slip (deg/s for rad/s, radians in a
+    ``*_deg`` column, an angle beyond its physical range); the message names the run and the column."""
 
 
 class VesselFileError(InputError):

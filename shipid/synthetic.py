@@ -100,7 +100,8 @@ def synthesize_campaign(model, coefficients, particulars: Particulars, runs: pd.
     samples = samples.copy()
     if thrust is not None:
         samples["thrust"] = thrust(samples)
-    k = Kinematics(**{c: samples[c].to_numpy() for c in Kinematics.SIGNALS if c in samples.columns})
+    column = {c: Kinematics.COLUMNS.get(c, c) for c in Kinematics.SIGNALS}  # the rate is the column n
+    k = Kinematics(**{c: samples[column[c]].to_numpy() for c in Kinematics.SIGNALS if column[c] in samples.columns})
     forces = model.forces(coefficients, k, particulars)
     rng = np.random.default_rng(seed)
     for dof in model.dofs:

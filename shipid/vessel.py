@@ -20,6 +20,12 @@ and no model — what a new design has before any model test, enough for DNV-ST-
 ``has_model`` is False and whose model-dependent methods (forces, casadi export, derivatives) raise
 :class:`NoModelError`, a typed error naming the file and the reason.
 
+Coefficient statuses: ``fitted``, ``fixed`` (user value), ``linked`` (``link``: [target, factor]), ``at bound``,
+``unidentified`` (not determined by the campaign; ``advice`` names the test that would) and ``estimated``
+(added mass from the empirical formula named in ``source``, :mod:`shipid.models.empirical`): an extension
+of schema 1, older files load as before.  Files are written only with a physical added mass (M_RB + M_A
+positive definite, diagonal added masses positive): else :class:`NonPhysicalMassError`; reading one warns.
+
 An optional ``"propeller"`` section holds an identified thrust model (:class:`PropellerModel`): the
 thrust coefficient K_T as a polynomial in the apparent advance ratio J_s = u/(n D), so that a
 simulation can hold the propeller's rate n and let the thrust follow the speed.  Files without it
@@ -29,6 +35,7 @@ from __future__ import annotations
 
 import dataclasses
 import json
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -38,9 +45,11 @@ from shipid.data.campaign import Particulars
 from shipid.errors import VesselFileError
 from shipid.models import model_from_spec
 from shipid.models.base import Kinematics, SymbolicKinematics
+from shipid.models.mass import (DOF_INDEX as _DOF_INDEX, NonPhysicalMassError, mass_matrices, mass_matrix_problems,
+                                refuse_unphysical as _refuse_unphysical)
 
-__all__ = ["Vessel", "PropellerModel", "load_vessel", "particulars_vessel", "NoModelError", "SCHEMA", "Particulars",
-           "PARTICULARS_ONLY_KEYS"]
+__all__ = ["Vessel", "PropellerModel", "load_vessel", "particulars_vessel", "NoModelError", "NonPhysicalMassError",
+           "SCHEMA", "Particulars", "PARTICULARS_ONLY_KEYS", "STATUSES", "mass_matrices", "mass_matrix_problems"]
 
 SCHEMA = "shipid.vessel/1"
 _KNOWN_SCHEMAS = (SCHEMA, "shipid.vessel/0")
@@ -49,6 +58,8 @@ _REQUIRED_ONLY = ("L", "B", "T", "displacement")
 _OPTIONAL_ONLY = ("rho", "g", "mass", "Ix", "Iz", "xG", "zG", "GM", "U0")
 PARTICULARS_ONLY_KEYS = ("name", *_REQUIRED_ONLY, *_OPTIONAL_ONLY, "scale", "source", "hull")
 _TOP_ONLY = ("schema", "particulars", "model", "coefficients", "provenance", "note")
+#: the coefficient statuses a vessel file may carry ("estimated", with its "source", extends schema 1)
+STATUSES = ("fitted", "fixed", "linked", "at bound", "unidentified", "estimated")
 
 
 class NoModelError(VesselFileError):
@@ -225,7 +236,12 @@ class Vessel:
                 entry["stderr"] = float(c.stderr)
             if c.link is not None:
                 entry["link"] = [c.link[0], float(c.link[1])]
+            if getattr(c, "source", None):
+                entry["source"] = c.source
+            if getattr(c, "advice", None):
+                entry["advice"] = c.advice
             coefficients[c.name] = entry
+        _refuse_unphysical(result.model, result.values, result.particulars, None)
         provenance = {
             "campaign": result.campaign,
             "estimator": result.settings.get("estimator"),
@@ -238,17 +254,17 @@ class Vessel:
         if result.settings.get("auto_links"):
             # coefficients linked by the fit on its own (the campaign did not separate them): how and why
             provenance["auto_links"] = result.settings["auto_links"]
-        fit = {"metrics": result.metrics, "statistics": {k: v for k, v in result.statistics.items()},
+        fit = {"metrics": result.metrics, "statistics": dict(result.statistics), "identifiability": result.identifiability(),
                "condition_number": result.diagnostics["condition_number"], "warnings": result.diagnostics["warnings"]}
         return cls(result.particulars, result.model, coefficients, np.asarray(result.covariance, dtype=float),
                    dict(result.envelope), provenance, _plain(fit), getattr(result, "propeller", None))
 
     # --- evaluation ------------------------------------------------------------------------------
-    def forces(self, nu, phi=0.0, nudot=None, delta=None, thrust=None) -> np.ndarray:
+    def forces(self, nu, phi=0.0, nudot=None, delta=None, thrust=None, rps=None) -> np.ndarray:
         """Hydrodynamic forces [X, Y, K, N] (N, N m), shape (..., 4), for ``nu`` of shape (..., 4).
 
-        phi (rad), delta (rad), thrust (N) broadcast against ``nu[..., 0]``; ``nudot`` (..., 4) defaults
-        to zero.  K is zero for a 3-DOF model.
+        phi (rad), delta (rad), thrust (N), rps (propeller rate, 1/s: for a model with propeller="kt")
+        broadcast against ``nu[..., 0]``; ``nudot`` (..., 4) defaults to zero.  K is zero for a 3-DOF model.
         """
         self.require_model("hydrodynamic forces")
         nu = np.asarray(nu, dtype=float)
@@ -262,8 +278,8 @@ class Vessel:
         def col(x):
             return None if x is None else np.broadcast_to(np.asarray(x, dtype=float), shape).reshape(-1)
 
-        k = Kinematics(u=flat[:, 0], v=flat[:, 1], p=flat[:, 2], r=flat[:, 3], phi=col(phi),
-                       udot=acc[:, 0], vdot=acc[:, 1], pdot=acc[:, 2], rdot=acc[:, 3], delta=col(delta), thrust=col(thrust))
+        k = Kinematics(u=flat[:, 0], v=flat[:, 1], p=flat[:, 2], r=flat[:, 3], phi=col(phi), delta=col(delta), thrust=col(thrust),
+                       rps=col(rps), udot=acc[:, 0], vdot=acc[:, 1], pdot=acc[:, 2], rdot=acc[:, 3])
         f = self.model.forces(self.values, k, self.particulars)
         out = np.zeros((n, 4))
         for i, dof in enumerate(("X", "Y", "K", "N")):
@@ -349,7 +365,23 @@ class Vessel:
             out["propeller"] = self.propeller.to_dict()
         return out
 
+    def mass_matrix(self) -> np.ndarray:
+        """M_RB + M_A over the model's DOFs ([u, v, r] or [u, v, p, r]; kg, kg m, kg m²)."""
+        self.require_model("the mass matrix")
+        M_RB, M_A = mass_matrices(self.model, self.values, self.particulars)
+        idx = [_DOF_INDEX[d] for d in self.model.dofs]
+        return (M_RB + M_A)[np.ix_(idx, idx)]
+
+    def mass_problems(self) -> list:
+        """Why the added mass is unphysical (empty when M_RB + M_A is positive definite and the
+        diagonal added masses positive); always empty for a particulars-only vessel."""
+        return [] if self.model is None else mass_matrix_problems(self.model, self.values, self.particulars)
+
     def save(self, path) -> Path:
+        """Write the file atomically; a model with an unphysical added mass is refused
+        (:class:`NonPhysicalMassError`) and nothing is written."""
+        if self.model is not None:
+            _refuse_unphysical(self.model, self.values, self.particulars, path)
         return atomic_write_text(path, _text(self.to_dict()))
 
     def save_if_changed(self, path) -> bool:
@@ -358,6 +390,8 @@ class Vessel:
         same fit made again; returns whether it wrote.  ``shipid demo`` regenerates the bundled
         models/ this way, so that an unchanged fit leaves them untouched, their date the first fit's."""
         path = Path(path)
+        if self.model is not None:
+            _refuse_unphysical(self.model, self.values, self.particulars, path)
         data = self.to_dict()
         try:
             old_text = path.read_text(encoding="utf-8")
@@ -374,6 +408,7 @@ class Vessel:
 
 def _text(data: dict) -> str:
     return json.dumps(data, indent=1, allow_nan=False) + "\n"
+
 
 def load_vessel(path) -> Vessel:
     """Read and validate a vessel file; older schema versions are upgraded."""
@@ -433,6 +468,12 @@ def vessel_from_dict(data, source="<dict>") -> Vessel:
             finite = False
         if not finite:
             fail("not finite", column=f"coefficients.{name}.value", expected="a finite number")
+        status = entry.get("status", "fitted")
+        if status not in STATUSES:
+            fail(f"unknown status {status!r}", column=f"coefficients.{name}.status", expected="one of " + ", ".join(STATUSES))
+        if status == "estimated" and not (isinstance(entry.get("source"), str) and entry["source"].strip()):
+            fail("an estimated coefficient must name its source", column=f"coefficients.{name}.source",
+                 expected="the empirical formula it came from, as text")
         coefficients[name] = dict(entry, value=float(value))
     extra = set(data["coefficients"]) - set(model.names)
     if extra:
@@ -455,6 +496,11 @@ def vessel_from_dict(data, source="<dict>") -> Vessel:
     propeller = None
     if data.get("propeller") is not None:
         propeller = PropellerModel.from_dict(data["propeller"], source=source)
+    problems = mass_matrix_problems(model, np.array([coefficients[n]["value"] for n in model.names]), particulars)
+    if problems:
+        # older files may hold one: they still load (for inspection); the simulations refuse them
+        warnings.warn(f"{source}: the added mass is not physical ({'; '.join(problems)}); the vessel cannot be simulated",
+                      stacklevel=2)
     return Vessel(particulars, model, coefficients, matrix, envelope, data.get("provenance") or {}, data.get("fit") or {},
                   propeller, None if source == "<dict>" else str(source))
 

@@ -25,6 +25,12 @@ def plausible_coefficients(model, particulars, samples, seed=0, magnitude=1.0):
         if term.sign and truth[name] * term.sign < 0:
             truth[name] = -truth[name]
     truth.update(model.default_fixed(particulars, k))
+    # a physical added mass (M_RB + M_A positive definite): the random couplings are shrunk until it is
+    from shipid.models.mass import mass_matrix_problems
+
+    couplings = [t.name for t in model.terms if t.group == "added mass" and t.sign == 0]
+    while couplings and mass_matrix_problems(model, truth, particulars):
+        truth.update({n: 0.5 * truth[n] for n in couplings})
     return truth
 
 

@@ -55,7 +55,11 @@ def test_three_dof_without_roll_columns(tmp_path):
 def test_accelerations_are_derived_and_reported(campaign_dir):
     c = read_campaign(campaign_dir)
     assert c.acceleration_source["B"] == "harmonic"
-    assert c.acceleration_source["A"] == "savgol"
+    # run A repeats one row (a static run typed as samples): one sample, exactly zero accelerations
+    assert c.acceleration_source["A"] == "static" and c.is_static("A") and not c.is_static("B")
+    a = c.samples[c.samples.run == "A"]
+    assert len(a) == 1 and (a[["udot", "vdot", "pdot", "rdot"]].to_numpy() == 0).all()
+    assert any("collapsed" in note and "A" in note for note in c.notes)
     t = c.samples.loc[c.samples.run == "B", "t"].to_numpy()
     rdot = c.samples.loc[c.samples.run == "B", "rdot"].to_numpy()
     assert np.allclose(rdot, -0.1 * np.sin(t), atol=1e-9)

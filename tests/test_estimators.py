@@ -64,7 +64,9 @@ def test_diagnostics_flag_single_speed_collinearity():
     from helpers import plausible_coefficients
 
     part = example_particulars()
-    model = make_model("lagrangian")
+    # the terms as printed: at one speed |u|r, u²r and Norrbin's |v|r are exactly collinear (the default's
+    # strip cross-flow drag is not, so it leaves nothing exactly undetermined here)
+    model = make_model("lagrangian", cubic="plain", crossflow="norrbin")
     runs = standard_test_matrix(part.U0, speeds=(1.0,), L=part.L)
     samples = pmm_samples(runs, rate=10)
     truth = plausible_coefficients(model, part, samples, magnitude=100.0)
@@ -92,6 +94,68 @@ def test_nonlinear_recovers_the_decay_constant():
     result = fit_model(campaign, model.__class__(dofs=model.dofs, rudder=False, low_speed="fit", decay=2.0), estimator)
     assert estimator.value_ == pytest.approx(0.8, rel=1e-3)
     assert result.settings["nonlinear"]["decay"]["value"] == estimator.value_
+    # the result holds the model at the estimate (the problem the estimator solved), not the one given
+    assert result.model.options["decay"] == estimator.value_
+    assert estimator.solved_problem.model is result.model
+    assert any(n.startswith("decay = ") for n in result.diagnostics["notes"])
+
+
+def test_nonlinear_needs_the_model_and_campaign_on_the_problem(lagrangian_clean):
+    from shipid.identify.problem import LinearProblem, ParameterMap, design_of
+
+    campaign, model, _ = lagrangian_clean
+    design = design_of(model, campaign)
+    energy = np.zeros(len(model.names))
+    for A, index in design.blocks.values():
+        energy[index] += np.sum(A**2, axis=0)
+    unexcited = {n: 0.0 for n, e in zip(model.names, energy) if e == 0}
+    bare = LinearProblem(design, ParameterMap.build(model.names, unexcited), {d: 1.0 for d in model.dofs})
+    with pytest.raises(FitError, match="carries its model and campaign"):
+        NonlinearLS().fit(bare)
+
+
+def test_a_user_strategy_gets_what_it_needs_from_the_problem(lagrangian_clean):
+    """The estimator protocol: any object with fit(problem) works through fit_model, and the problem
+    carries the model (its signs), the campaign and the run strata publicly."""
+    from shipid.identify import Estimator
+
+    campaign, model, _ = lagrangian_clean
+
+    class Recording(Estimator):
+        name = "recording"
+
+        def fit(self, problem):
+            self._seen = problem
+            inner = OLS().fit(problem)
+            self.coef_, self.cov_, self._problem = inner.coef_, inner.cov_, problem
+            return self
+
+    estimator = Recording()
+    result = fit_model(campaign, model, estimator)
+    problem = estimator._seen
+    assert problem.model is model and problem.campaign is campaign
+    assert problem.signs == {t.name: t.sign for t in model.terms if t.sign} and problem.signs
+    assert set(problem.strata) == set(campaign.runs.index)
+    assert problem.strata[campaign.runs.index[0]] == (campaign.runs["test_type"].iloc[0], round(float(campaign.runs["U"].iloc[0]), 3))
+    assert np.array_equal(result.values, fit_model(campaign, model, OLS()).values)
+    assert result.settings["estimator"] == {"estimator": "recording"}
+
+
+def test_make_estimator_names_and_options():
+    from shipid.errors import InputError
+    from shipid.identify import AutoLS, ESTIMATOR_NAMES, make_estimator
+
+    assert ESTIMATOR_NAMES[0] == "auto"
+    for name in ESTIMATOR_NAMES:
+        assert make_estimator(name).name == name
+    assert make_estimator("constrained", solver=None).solver is None  # an option not given is left at its default
+    assert make_estimator("auto", solver="SCS").solver == "SCS"
+    assert isinstance(make_estimator("auto", tolerance=0.01), AutoLS)
+    with pytest.raises(InputError, match="takes no option 'solver'") as info:
+        make_estimator("ols", solver="SCS")
+    assert "auto, constrained" in str(info.value)
+    with pytest.raises(InputError, match="unknown estimator 'lasso'"):
+        make_estimator("lasso")
 
 
 def test_harmonic_analysis_recovers_linear_derivatives():

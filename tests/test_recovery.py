@@ -66,10 +66,15 @@ def test_noisy_recovery_with_derived_accelerations():
     samples = pmm_samples(runs, rate=10.0)
     truth = plausible_coefficients(model, part, samples, seed=9, magnitude=100.0)
     campaign = synthesize_campaign(model, truth, part, runs, samples, noise=0.02, seed=9, keep_accelerations=False)
-    assert set(campaign.acceleration_source.values()) <= {"harmonic", "savgol"}
+    # static runs (every velocity constant) get exactly zero accelerations, recorded as "constant"
+    sources = set(campaign.acceleration_source.values())
+    assert sources <= {"harmonic", "savgol", "constant"} and "harmonic" in sources, sources
     result = fit_model(campaign, model, OLS())
     for name in ("Yvdot", "Yrdot", "Nrdot", "Kpdot", "Ypdot"):
         c = result.coefficients[name]
+        if name == "Ypdot" and c.status == "estimated":
+            continue  # a random roll-sway coupling may make M_RB + M_A indefinite: then it is replaced by an estimate
+        assert c.status == "fitted", (name, c.status)
         assert abs(c.value - truth[name]) <= 4 * c.stderr, (name, c.value, truth[name], c.stderr)
 
 
@@ -92,4 +97,17 @@ def test_added_masses_are_one_parameter_across_dofs(lagrangian_clean):
     assert term.dofs == ("X", "Y", "K", "N")
     result = fit_model(campaign, model, OLS())
     assert result.coefficients["Yrdot"].value == pytest.approx(truth["Yrdot"], rel=1e-6)
-    assert list(result.coefficients).count("Yrdot") == 1
+    # one parameter: moving it moves the force of every equation it enters, by Kirchhoff's regressors
+    # (Fossen 2011, eq. 6.43: τ_A = −M_A ν̇ − C_A(ν)ν with M_A[Y,r] = M_A[N,v] = −Y_ṙ): the same number
+    # in X, Y and N, not one per equation
+    from shipid.models import Kinematics
+
+    k = Kinematics.from_campaign(campaign)
+    values = dict(zip(model.names, result.values))
+    delta = 0.1 * abs(values["Yrdot"])
+    before = model.forces(values, k, campaign.particulars)
+    after = model.forces({**values, "Yrdot": values["Yrdot"] + delta}, k, campaign.particulars)
+    expected = {"X": -k.r**2, "Y": k.rdot, "K": 0.0 * k.u, "N": k.vdot + k.u * k.r}
+    for dof in model.dofs:
+        change = after[dof] - before[dof]
+        assert np.allclose(change, delta * expected[dof], rtol=1e-9, atol=1e-9 * np.abs(delta * expected["N"]).max()), dof

@@ -86,9 +86,10 @@ def test_file_carries_envelope_and_provenance(vessel_and_file):
     data = json.loads(path.read_text())
     assert data["schema"] == SCHEMA
     assert set(data["envelope"]) >= {"U", "v_prime", "r_prime", "p", "phi", "valid_at_low_speed"}
-    assert data["provenance"]["estimator"]["estimator"] == "ols"
+    assert data["provenance"]["estimator"]["estimator"] == "auto"  # fit_model's default estimator
     assert data["provenance"]["shipid_version"]
-    assert all("stderr" in c or c["status"] == "fixed" for c in data["coefficients"].values())
+    assert all("stderr" in c or c["status"] in ("fixed", "estimated", "unidentified") for c in data["coefficients"].values())
+    assert all(c["source"] for c in data["coefficients"].values() if c["status"] == "estimated")
     assert data["envelope"]["valid_at_low_speed"] == (data["model"]["kind"] == "lagrangian")
 
 

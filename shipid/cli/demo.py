@@ -15,7 +15,7 @@ example:
   shipid demo --datasets datasets --models-dir models -o out/demo
 """
 
-CAMPAIGNS = ("container_son_nomoto", "mariner", "semisub_rig")
+CAMPAIGNS = ("container_son_nomoto", "mariner", "kvlcc2_static", "semisub_rig")
 
 #: campaigns run at station-keeping speeds (0-1.5 m/s): the lagrangian model fits its low-speed drag and
 #: the decay of it (estimator nonlinear, as `shipid fit --estimator nonlinear`); the Abkowitz expansion
@@ -36,7 +36,7 @@ def run(args) -> int:
     from shipid.data import read_campaign
     from shipid.identify import fit_model
     from shipid.identify.harmonic import harmonic_derivatives, summarise_harmonic
-    from shipid.identify.validate import compare_models
+    from shipid.identify.crossval import compare_models
     from shipid.report.compare import write_comparison_report
 
     datasets, models_dir, out = Path(args.datasets), Path(args.models_dir), Path(args.output)
@@ -88,16 +88,17 @@ def run(args) -> int:
 
 def _exported_models(name: str, campaign) -> dict:
     """kind -> (model, estimator) fitted to the campaign and written to models/NAME_KIND.vessel.json."""
-    from shipid.identify import OLS, NonlinearLS
+    from shipid.identify import NonlinearLS
     from shipid.models import model_for_campaign
 
     if name in LOW_SPEED_CAMPAIGNS:
         return {"lagrangian": (model_for_campaign("lagrangian", campaign, low_speed="fit"), NonlinearLS())}
-    return {kind: (model_for_campaign(kind, campaign), OLS()) for kind in ("lagrangian", "abkowitz")}
+    # the default estimator, as `shipid fit` uses it: physical signs where they cost nothing in-sample
+    return {kind: (model_for_campaign(kind, campaign), None) for kind in ("lagrangian", "abkowitz")}
 
 
 def _compared_models(name: str, campaign, fits: dict) -> dict:
-    """name -> model compared on held-out runs (each fold refitted by OLS).
+    """name -> model compared on held-out runs (each fold refitted by the default estimator).
 
     A low-speed campaign's lagrangian model keeps the decay constant its full fit found (one scalar:
     refitting it in every fold would multiply the comparison's time by ~30 and move nothing) and is set

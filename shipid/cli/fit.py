@@ -5,8 +5,8 @@ import json
 import sys
 from pathlib import Path
 
-from shipid.cli.common import (RAW, add_model_options, estimator_factory, fit_options, model_options, parse_assignments,
-                               parse_links)
+from shipid.cli.common import (RAW, add_model_options, describe_fixed, estimator_factory, fit_options, model_options,
+                               parse_fix_items, parse_link_items, resolve_assignments)
 
 HELP = """Fit a manoeuvring model to a PMM campaign and write the vessel file.
 
@@ -14,7 +14,12 @@ examples:
   shipid fit datasets/container_son_nomoto --model lagrangian -o models/container.vessel.json
   shipid fit datasets/mariner --model abkowitz --estimator ridge -o mariner.vessel.json
   shipid fit campaign.h5 --model lagrangian --fix Yvdot=-1.2e7 --estimator constrained -o m.vessel.json
+  shipid fit campaign.h5 --model abkowitz --fix Yvdot=-0.0071 --fix Nrdot=-0.00035 -o m.vessel.json
   shipid fit datasets/container_son_nomoto --model lagrangian --no-auto-links -o free_rudder.vessel.json
+
+Units of --fix: the lagrangian model's coefficients are SI (Yvdot kg, Yrdot kg m, Nrdot kg m^2, ...),
+the abkowitz model's prime (non-dimensional, SNAME). The fit prints every value it held with its unit
+and its equivalent in the other system, so a prime number given to the SI model stands out.
 
 When the campaign's rudder runs are all at one propeller loading (it cannot separate the rudder's thrust
 terms from its u² terms) and the propeller diameter is known, the thrust terms are linked to the u² terms
@@ -34,27 +39,43 @@ def register(sub):
 
 
 def fit_from_args(args, campaign=None):
+    """The FitResult of the command line's fit (``campaign`` read from ``args.campaign`` when None)."""
+    return fit_and_fixed(args, campaign)[0]
+
+
+def fit_and_fixed(args, campaign=None):
+    """(FitResult, the --fix values applied: name -> value in the model's units)."""
     from shipid.data import read_campaign
     from shipid.identify import fit_model
     from shipid.models import model_for_campaign
 
+    fixes, links = parse_fix_items(args.fix), parse_link_items(args.link)     # syntax before any reading
     campaign = read_campaign(args.campaign) if campaign is None else campaign
     if campaign.ignored_columns:
         print("note: columns not used by the models: " + ", ".join(campaign.ignored_columns), file=sys.stderr)
     model = model_for_campaign(args.model, campaign, **model_options(args.model, args))
+    models = {args.model: model}
+    fixed = resolve_assignments(fixes, models, campaign.particulars, "--fix")[args.model]
+    linked = resolve_assignments(links, models, campaign.particulars, "--link")[args.model]
     estimator = estimator_factory(args, args.model)()
-    return fit_model(campaign, model, estimator, fixed=parse_assignments(args.fix, "--fix"), links=parse_links(args.link),
-                     **fit_options(args))
+    return fit_model(campaign, model, estimator, fixed=fixed, links=linked, **fit_options(args)), fixed
 
 
 def run(args) -> int:
-    result = fit_from_args(args)
+    result, fixed = fit_and_fixed(args)
     vessel = result.to_vessel()
+    applied = describe_fixed(result.model, fixed, result.particulars)
     vessel.save(Path(args.output))
     if args.json:
+        units = result.model.units()
         print(json.dumps({"output": str(args.output), "metrics": result.metrics, "aic": result.statistics["aic"],
-                          "bic": result.statistics["bic"], "warnings": result.diagnostics["warnings"]}, indent=1))
+                          "bic": result.statistics["bic"], "warnings": result.diagnostics["warnings"],
+                          "fixed": {n: {"value": v, "unit": units[n]} for n, v in fixed.items()}}, indent=1))
     else:
         print(result.report())
+        if applied:
+            print(f"\nheld at the values given (--fix, {result.model.kind} model units):")
+            for line in applied:
+                print(f"    {line}")
         print(f"\nwrote {args.output}")
     return 0

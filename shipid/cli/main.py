@@ -2,7 +2,9 @@
 from __future__ import annotations
 
 import argparse
+import os
 import sys
+import warnings
 
 from shipid.errors import FitError, InputError, ModelSpecError
 
@@ -24,8 +26,25 @@ def _message(exc) -> str:
     text = str(exc)
     column = getattr(exc, "column", None)
     if isinstance(exc, InputError) and isinstance(column, str) and column.startswith("-"):
-        text = text.replace(f"column '{column}'", f"option {column}", 1)
+        text = text.replace(f"column '{column}'", f"option '{column}'", 1)
     return text
+
+
+def _warning_printer(command: str, default):
+    """shipid's own warnings (a unit slip in a campaign, a fit caveat) as one plain line on stderr;
+    anything else (numpy, a dependency) the usual way, with its file and line."""
+    package = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+    seen = set()
+
+    def show(message, category, filename, lineno, file=None, line=None):
+        if category.__module__.startswith("shipid") or os.path.abspath(filename).startswith(package + os.sep):
+            key = (category, str(message))     # said once, however many fits raise it
+            if key not in seen:
+                seen.add(key)
+                print(f"shipid {command}: warning: {message}", file=sys.stderr if file is None else file)
+        else:
+            default(message, category, filename, lineno, file, line)
+    return show
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -60,7 +79,9 @@ def main(argv=None) -> int:
         parser.print_help()
         return EXIT_USAGE
     try:
-        return int(args.func(args) or 0)
+        with warnings.catch_warnings():
+            warnings.showwarning = _warning_printer(args.command, warnings.showwarning)
+            return int(args.func(args) or 0)
     except (InputError, ModelSpecError, FitError) as exc:
         print(f"shipid {args.command}: error: {_message(exc)}", file=sys.stderr)
         return EXIT_USAGE

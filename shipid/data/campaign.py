@@ -8,12 +8,16 @@ from dataclasses import dataclass, field
 import numpy as np
 import pandas as pd
 
-__all__ = ["Particulars", "Campaign", "TEST_TYPES", "STATE_COLUMNS", "FORCE_COLUMNS", "ACCEL_COLUMNS"]
+__all__ = ["Particulars", "Campaign", "TEST_TYPES", "STATIC_TEST_TYPES", "STATE_COLUMNS", "FORCE_COLUMNS",
+           "ACCEL_COLUMNS"]
 
 TEST_TYPES = (
     "resistance", "static_drift", "static_heel", "pure_sway", "pure_yaw", "yaw_drift",
-    "pure_roll", "static_rudder", "rotating_arm", "other",
+    "pure_roll", "static_rudder", "drift_rudder", "rotating_arm", "other",
 )
+#: the test types a static captive table (static.csv) may hold: one row of mean values per run;
+#: ``drift_rudder`` is drift with rudder, ``rotating_arm`` a steady turn (r given, constant)
+STATIC_TEST_TYPES = ("resistance", "static_drift", "static_rudder", "drift_rudder", "static_heel", "rotating_arm", "other")
 STATE_COLUMNS = ("u", "v", "p", "r", "phi")
 ACCEL_COLUMNS = ("udot", "vdot", "pdot", "rdot")
 FORCE_COLUMNS = ("X", "Y", "K", "N")
@@ -69,11 +73,18 @@ class Campaign:
     Attributes
     ----------
     particulars : Particulars
-    runs : DataFrame indexed by run id, with ``test_type``, ``U`` (m/s) and the optional descriptors.
+    runs : DataFrame indexed by run id, with ``test_type``, ``U`` (m/s), the optional descriptors and
+        ``static`` (bool): True for a run held as ONE sample of mean values (a row of a static table, or a
+        time-series run whose rows were copies of one row), so every statistic counts it once.
     samples : long DataFrame (``run``, ``t`` and SI columns); accelerations are always present,
         measured or derived (see ``acceleration_source``).
-    acceleration_source : run id -> how accelerations were obtained ("measured", "harmonic", "savgol").
+    acceleration_source : run id -> how accelerations were obtained ("measured", "harmonic", "savgol",
+        "gradient", "constant" — every velocity constant, so exactly 0 — or "static": one sample, exactly 0).
     source : where it was read from; content_hash : SHA-256 of the files' bytes.
+    ignored_columns : columns used by no model (kept in ``samples``; a static table's extra columns are
+        kept in ``runs``, where a hold-out expression can use them).
+    notes : what the reader did to the data beyond unit conversion, in plain words (e.g. runs of
+        repeated identical rows collapsed to one sample each).
     """
 
     particulars: Particulars
@@ -84,6 +95,7 @@ class Campaign:
     content_hash: str = ""
     forces_included_inertia: bool = False
     ignored_columns: tuple = ()
+    notes: tuple = ()
 
     @property
     def has_roll(self) -> bool:
@@ -100,6 +112,23 @@ class Campaign:
     @property
     def has_rudder(self) -> bool:
         return "delta" in self.samples.columns and bool(np.any(self.samples["delta"].to_numpy() != 0))
+
+    def is_static(self, run) -> bool:
+        """Whether ``run`` is held as one sample of mean values (see ``runs['static']``)."""
+        if "static" not in self.runs.columns:
+            return False
+        return bool(self.runs.loc[run, "static"])
+
+    @property
+    def static_runs(self) -> list[str]:
+        if "static" not in self.runs.columns:
+            return []
+        return list(self.runs.index[self.runs["static"].astype(bool).to_numpy()])
+
+    @property
+    def static_only(self) -> bool:
+        """True when every run is static (a static captive campaign): no accelerations are excited."""
+        return len(self.runs) > 0 and len(self.static_runs) == len(self.runs)
 
     @property
     def has_thrust(self) -> bool:
@@ -137,6 +166,9 @@ class Campaign:
             "  speeds U (m/s): " + ", ".join(f"{u:g}" for u in sorted(self.runs["U"].round(3).unique())),
         ]
         lines += [f"  {name:14s} {n:4d} runs" for name, n in counts.items()]
+        if self.static_runs:
+            lines.append(f"  {len(self.static_runs)} static runs (one sample of mean values each)")
+        lines += [f"  note: {note}" for note in self.notes]
         return "\n".join(lines)
 
 

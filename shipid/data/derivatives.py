@@ -6,6 +6,12 @@ the first three harmonics of ω, differentiated analytically, gives acceleration
 amplification of finite differences.  Other runs (and harmonic runs whose velocities the harmonic
 series does not describe to 2 % of their spread) get a Savitzky-Golay derivative (cubic, ~1 s window),
 or a central difference if the sampling is not uniform.  The method used for each run is recorded.
+
+A signal that is constant over a run (relative to its own scale: its peak, its campaign-wide rms and,
+for u and v, the run's speed U) gets an acceleration of exactly 0, never the round-off a filter
+leaves on a constant (u = 7.97 m/s gives up to ~3e-14 m/s² from Savitzky-Golay, which a fit would take for
+excitation); a run whose every velocity is constant is recorded as "constant".  Static runs (one
+sample of mean values, ``runs["static"]``) get exactly 0 and "static".
 """
 from __future__ import annotations
 
@@ -18,6 +24,9 @@ HARMONIC_TESTS = ("pure_sway", "pure_yaw", "yaw_drift", "pure_roll")
 _PAIRS = (("u", "udot"), ("v", "vdot"), ("p", "pdot"), ("r", "rdot"))
 _N_HARMONICS = 3
 _HARMONIC_TOLERANCE = 0.02
+#: a signal whose peak-to-peak over a run is below this fraction of its scale is constant (why 1e-9:
+#: values written with 10 significant digits differ by ~1e-10 at most; measured noise is >= 1e-6)
+_CONSTANT_RTOL = 1e-9
 
 
 def dominant_frequency(t: np.ndarray, x: np.ndarray) -> float:
@@ -77,12 +86,13 @@ def derive_accelerations(samples: pd.DataFrame, runs: pd.DataFrame, method: str 
     """Return (samples with udot, vdot, pdot, rdot, {run: method}) — measured columns are kept as they are."""
     if method not in ("auto", "harmonic", "savgol"):
         raise ValueError(f"unknown derivation method {method!r}; use auto, harmonic or savgol")
+    static = set(runs.index[runs["static"].astype(bool).to_numpy()]) if "static" in runs.columns else set()
     present = [a for _, a in _PAIRS if a in samples.columns]
     if present:
         for v, a in _PAIRS:
             if a not in samples.columns:
                 samples[a] = 0.0
-        return samples, {run: "measured" for run in runs.index}
+        return samples, {run: "static" if run in static else "measured" for run in runs.index}
     out = samples
     derived = {a: np.zeros(len(out)) for _, a in _PAIRS}
     sources = {}
@@ -97,6 +107,9 @@ def derive_accelerations(samples: pd.DataFrame, runs: pd.DataFrame, method: str 
     savgol_runs = []
     for start, stop in zip(starts, stops):
         run_id = run_values[start]
+        if run_id in static or stop - start == 1:
+            sources[run_id] = "static"  # one sample of mean values: nothing to differentiate, exactly 0
+            continue
         t = t_all[start:stop]
         harmonic = method == "harmonic" or (method == "auto" and test_type[run_id] in HARMONIC_TESTS)
         if not harmonic:
@@ -123,9 +136,34 @@ def derive_accelerations(samples: pd.DataFrame, runs: pd.DataFrame, method: str 
                 used.add(how)
         sources[run_id] = "+".join(sorted(used)) if used else "none"
     _savgol_many(t_all, columns, derived, savgol_runs, run_values, sources)
+    if len(out):
+        _zero_constant_signals(columns, derived, starts, stops, run_values, runs, sources)
     for a, values in derived.items():
         out[a] = values
     return out, sources
+
+
+def _zero_constant_signals(columns, derived, starts, stops, run_values, runs, sources):
+    """Exactly 0 for the acceleration of each signal that is constant over its run (see the module
+    docstring for the scale); "constant" for a run whose every velocity is."""
+    lengths = stops - starts
+    U = runs["U"].reindex(run_values[starts]).to_numpy(dtype=float) if "U" in runs.columns else np.zeros(len(starts))
+    every = np.ones(len(starts), dtype=bool)
+    for v, a in _PAIRS:
+        if v not in columns:
+            continue
+        x = np.asarray(columns[v], dtype=float)
+        spread = np.maximum.reduceat(x, starts) - np.minimum.reduceat(x, starts)
+        scale = np.maximum(np.maximum.reduceat(np.abs(x), starts), np.sqrt(np.mean(x**2)))
+        if v in ("u", "v"):
+            scale = np.maximum(scale, np.nan_to_num(U))
+        constant = spread <= _CONSTANT_RTOL * scale
+        derived[a][np.repeat(constant, lengths)] = 0.0
+        every &= constant
+    for j in np.flatnonzero(every):
+        run_id = run_values[starts[j]]
+        if sources.get(run_id) != "static":
+            sources[run_id] = "constant"
 
 
 def _edge_operators(window: int, poly: int, dt: float):

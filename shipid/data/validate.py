@@ -26,12 +26,13 @@ _BOOL_FLAGS = ("prime", "forces_include_inertia")
 
 @dataclass(frozen=True)
 class SourceLabels:
-    """How to name the three parts of a campaign in messages; ``row_offset`` maps a 0-based index to a file line."""
+    """How to name the parts of a campaign in messages; ``row_offset`` maps a 0-based index to a file line."""
 
     vessel: str
     runs: str
     samples: str
     row_offset: int = 2
+    static: str = ""
 
 
 def validate_particulars(meta, labels: SourceLabels):
@@ -171,7 +172,8 @@ def validate_samples(samples: pd.DataFrame, runs: pd.DataFrame, labels: SourceLa
         n = int(counts.get(run_id, 0))
         if n < MIN_SAMPLES_PER_RUN:
             raise CampaignError(f"only {n} samples", file=labels.samples, run=run_id,
-                                expected=f"at least {MIN_SAMPLES_PER_RUN} samples per run")
+                                expected=f"at least {MIN_SAMPLES_PER_RUN} samples per run, or the run's mean values "
+                                         "as one row of a static table (static.csv)")
     _check_plausible(samples, runs, labels, prime)
     t = samples["t"].to_numpy()
     same_run = samples["run"].to_numpy()[1:] == samples["run"].to_numpy()[:-1]

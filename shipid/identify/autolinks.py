@@ -1,5 +1,9 @@
 """Automatic momentum-theory links for the rudder terms a campaign cannot separate.
 
+(For the Lagrangian model with ``rudder_inflow="u"``.  With ``rudder_inflow="slipstream"`` the rudder terms
+carry the MMG inflow u_R²(u, T) of :mod:`shipid.models.propulsion`, one regressor per rudder force, and
+there is no pair to split or link.)
+
 A Lagrangian model fitted to a campaign that measured the thrust has, for each rudder force, a term in
 u² (``Xuudd``: u² sin²δ; ``Yuud``, ``Kuud``, ``Nuud``: u² sinδ cosδ) and one in the thrust T (``XTdd``,
 ``YTd``, ``KTd``, ``NTd``: the same with T for u²) — the rudder in the propeller's slipstream,

@@ -14,8 +14,12 @@ combination.  Identifying the slope needs runs at more than one propeller loadin
 runs at the self-propulsion point all have the same J_s, runs with n above and below it separate them.
 
 :func:`rudder_slipstream_links` gives the momentum-theory links between a model's rudder terms in u²
-and in T, for campaigns whose rudder runs were all made at the self-propulsion point (where u² and T
-are collinear and the split between them is not identified).
+and in T (``rudder_inflow="u"``), for campaigns whose rudder runs were all made at the self-propulsion
+point (where u² and T are collinear and the split between them is not identified).
+
+Campaigns that give the rate n but no thrust: :func:`propeller_from_hull` makes the propeller model from
+the hull data's open-water curve (``hull.KT`` in J = u(1 − w)/(nD)), which the Lagrangian model with
+``propeller="kt"`` uses too (:func:`kt_model_options` turns an identified K_T(J_s) into those options).
 """
 from __future__ import annotations
 
@@ -24,7 +28,8 @@ import numpy as np
 from shipid.errors import FitError
 from shipid.vessel import PropellerModel
 
-__all__ = ["fit_propeller", "propeller_for_campaign", "rudder_slipstream_links", "MAX_CROSS_FLOW"]
+__all__ = ["fit_propeller", "propeller_for_campaign", "propeller_from_hull", "kt_model_options", "rudder_slipstream_links",
+           "MAX_CROSS_FLOW"]
 
 MAX_CROSS_FLOW = 0.02
 """Largest |v'| = |v|/U and |r'| = |r| L/U of a sample used for K_T (straight flow at the propeller)."""
@@ -90,10 +95,48 @@ def fit_propeller(campaign, degree: int = 1, max_cross_flow: float = MAX_CROSS_F
               "the change of the propeller inflow in oblique flow (drift, yaw) is not modelled."))
 
 
+def propeller_from_hull(particulars) -> PropellerModel | None:
+    """The propeller model of the hull data's open-water curve (``hull.KT`` in J = u(1 − w)/(nD),
+    ``hull.propeller_diameter``, ``hull.wake_fraction``, 0 when missing), written in the apparent advance
+    ratio J_s = u/(nD) of :class:`~shipid.vessel.PropellerModel`: kt_s[k] = KT[k] (1 − w)^k.  None when
+    the hull data lack the curve or the diameter (or it has no positive bollard thrust)."""
+    hull = dict(getattr(particulars, "hull", None) or {})
+    try:
+        D = float(hull.get("propeller_diameter") or 0.0)
+        kt = [float(a) for a in (hull.get("KT") or [])]
+        w = float(hull.get("wake_fraction") or 0.0)
+    except (TypeError, ValueError):
+        return None
+    if not (np.isfinite(D) and D > 0) or not 2 <= len(kt) <= 4 or not all(np.isfinite(kt)) or not kt[0] > 0 \
+            or not 0 <= w < 1:
+        return None
+    apparent = tuple(a * (1.0 - w) ** i for i, a in enumerate(kt))
+    return PropellerModel(diameter=D, kt=apparent, kt_stderr=(), kt_covariance=(), J_range=(), statistics={},
+                          selection="hull data (particulars.hull.KT, propeller_diameter, wake_fraction)",
+                          note=(f"the open-water curve of the hull data, K_T(J) = {' + '.join(f'{a:.4g} J^{i}' for i, a in enumerate(kt))} "
+                                f"with J = (1 - w) Js, w = {w:g}: not identified from the campaign (it measured no thrust)."))
+
+
+def kt_model_options(propeller: PropellerModel) -> dict:
+    """Lagrangian model options (``propeller="kt"``) that use a propeller model's K_T(J_s): its
+    coefficients are in the apparent advance ratio, so the wake fraction is 0 there."""
+    return {"propeller": "kt", "kt": [float(a) for a in propeller.kt], "wake_fraction": 0.0,
+            "propeller_diameter": float(propeller.diameter)}
+
+
 def propeller_for_campaign(campaign, notes: list | None = None):
-    """The propeller model of a campaign when it can be identified (n, thrust and the diameter known),
-    else None; why not is appended to ``notes`` when the campaign measured thrust."""
-    if "n" not in campaign.samples.columns or "thrust" not in campaign.samples.columns:
+    """The propeller model of a campaign: identified from its n and thrust (and the diameter) when it
+    measured both, else the hull data's open-water curve (:func:`propeller_from_hull`) when it gives n
+    alone, else None; why not is appended to ``notes`` when the campaign measured thrust or n."""
+    columns = campaign.samples.columns
+    if "n" in columns and "thrust" not in columns:
+        prop = propeller_from_hull(campaign.particulars)
+        if notes is not None:
+            notes.append("propeller model: the hull data's open-water curve (no thrust measured)" if prop is not None else
+                         "no propeller model: the campaign gives n but no thrust, and the hull data give no open-water "
+                         "curve (hull.KT) and diameter (hull.propeller_diameter)")
+        return prop
+    if "n" not in columns or "thrust" not in columns:
         return None
     try:
         return fit_propeller(campaign)

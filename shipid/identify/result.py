@@ -12,8 +12,14 @@ __all__ = ["Coefficient", "FitResult"]
 @dataclass(frozen=True)
 class Coefficient:
     """One coefficient (after lmfit's ``Parameter``): value, unit, status and, when fitted, its
-    standard error and 95 % interval.  ``status`` is "fitted", "fixed" or "linked"; ``link`` names
-    the target and factor of a linked coefficient."""
+    standard error and 95 % interval.
+
+    ``status``: "fitted" (identified by the campaign), "at bound" (a physical sign constraint active),
+    "fixed" (held at a value the user gave), "linked" (``link``: target and factor), "estimated" (added
+    mass the campaign cannot identify, from the empirical formula named in ``source``) or "unidentified"
+    (not excited by the campaign, then 0, or only a combination with others, then the minimum-norm split).
+    ``advice``: for a coefficient the campaign does not identify, the test that would.
+    """
 
     name: str
     value: float
@@ -24,6 +30,8 @@ class Coefficient:
     group: str = ""
     link: tuple | None = None
     vif: float | None = None
+    source: str | None = None
+    advice: str | None = None
 
 
 @dataclass
@@ -71,8 +79,22 @@ class FitResult:
             prime = c.value * self.model.prime_factor(self.model.term(c.name), self.particulars)
             rows.append({"name": c.name, "value": c.value, "prime_at_U0": prime, "stderr": c.stderr if c.stderr is not None else np.nan,
                          "ci95_low": lo, "ci95_high": hi, "rel_stderr_%": rel, "unit": c.unit, "status": c.status,
-                         "group": c.group, "vif": c.vif if c.vif is not None else np.nan})
+                         "group": c.group, "vif": c.vif if c.vif is not None else np.nan,
+                         "source / test that would identify it": c.source or c.advice or ""})
         return pd.DataFrame(rows)
+
+    def identifiability(self) -> dict:
+        """Status -> coefficient names: identified (fitted, at bound), estimated, fixed, linked, unidentified."""
+        from shipid.identify.diagnostics import identifiability
+
+        return identifiability(self.coefficients)
+
+    def identified_in_yaw(self) -> tuple:
+        """(bool, reason): whether the model may be used for manoeuvres that turn (see
+        :func:`shipid.identify.diagnostics.yaw_identification`)."""
+        from shipid.identify.diagnostics import yaw_identification
+
+        return yaw_identification(self.coefficients, self.model, self.diagnostics.get("excitation"))
 
     def equations(self, precision: int = 4) -> str:
         return self.model.equations(self.values, precision=precision)
@@ -104,8 +126,18 @@ class FitResult:
                 lines.append(f"    {c.name:12s} = {c.value: .6g} +/- {c.stderr:.3g} {rel:9s} [{c.unit}]")
             elif c.status == "linked":
                 lines.append(f"    {c.name:12s} = {c.value: .6g} (linked: {c.link[1]:g} x {c.link[0]}) [{c.unit}]")
+            elif c.status == "estimated":
+                lines.append(f"    {c.name:12s} = {c.value: .6g} (estimated: {c.source}) [{c.unit}]")
             else:
                 lines.append(f"    {c.name:12s} = {c.value: .6g} ({c.status}) [{c.unit}]")
+        groups = self.identifiability()
+        not_identified = [c for c in self.coefficients.values() if c.status in ("estimated", "unidentified")]
+        lines.append("[[Identifiability]]")
+        lines += [f"    {k:12s}: {len(v)}" + (f" ({', '.join(v)})" if v and k != "identified" else "")
+                  for k, v in groups.items() if v]
+        for c in not_identified:
+            if c.advice:
+                lines.append(f"    {c.name}: would be identified by {c.advice}")
         if self.diagnostics["warnings"]:
             lines.append("[[Warnings]]")
             lines += [f"    - {w}" for w in self.diagnostics["warnings"]]

@@ -78,9 +78,11 @@ class Term:
 
 class Kinematics:
     """Named signals of a set of samples: u, v, p, r (m/s, rad/s), phi, delta (rad), accelerations,
-    thrust (N), and the total speed U.  Missing signals are zeros."""
+    thrust (N), propeller rate rps (1/s: the campaign's column n; ``n`` here is the number of samples), and
+    the total speed U.  Missing signals are zeros."""
 
-    SIGNALS = ("u", "v", "p", "r", "phi", "udot", "vdot", "pdot", "rdot", "delta", "thrust")
+    SIGNALS = ("u", "v", "p", "r", "phi", "udot", "vdot", "pdot", "rdot", "delta", "thrust", "rps")
+    COLUMNS = {"rps": "n"}  # signal -> campaign column, where they differ
 
     def __init__(self, **signals):
         n = None
@@ -97,7 +99,7 @@ class Kinematics:
 
     @classmethod
     def from_campaign(cls, campaign) -> "Kinematics":
-        return cls(**{name: campaign.column(name) for name in cls.SIGNALS})
+        return cls(**{name: campaign.column(cls.COLUMNS.get(name, name)) for name in cls.SIGNALS})
 
 
 class SymbolicKinematics:
@@ -188,19 +190,35 @@ class ManoeuvringModel:
         """Coefficients held at set values unless the user frees them (name -> value).
 
         Both models set the surge added mass when the campaign has no surge acceleration (a PMM
-        keeps the carriage speed constant, so nothing identifies it): Söding's estimate
-        X_u̇ = −2.7 ρ ∇^(5/3) / L² (Söding 1982), in the model's units.
+        keeps the carriage speed constant, so nothing identifies it: in the Lagrangian model its
+        Coriolis part is collinear with the lift terms): Söding's estimate X_u̇ = −2.7 ρ ∇^(5/3) / L²
+        (Söding 1982), in the model's units.  "No surge acceleration" is judged against the natural
+        scale U²/L of each sample, not against zero: round-off from differentiating a constant carriage
+        speed does not count.
         """
         fixed = {}
         if kinematics is not None and "Xudot" in self.names:
             udot = np.abs(np.asarray(kinematics.udot, dtype=float))
-            if udot.size == 0 or udot.max() <= 1e-9 * max(1.0, float(np.max(np.abs(kinematics.u)))):
-                fixed["Xudot"] = self.surge_added_mass_estimate(particulars)
+            scale = (np.asarray(kinematics.u, dtype=float) ** 2 + np.asarray(kinematics.v, dtype=float) ** 2) / particulars.L
+            if udot.size == 0 or not np.any(udot > 1e-4 * np.maximum(scale, 1e-12)):
+                fixed["Xudot"] = self.added_mass_estimates(particulars)["Xudot"][0]
         return fixed
+
+    def added_mass_estimates(self, particulars) -> dict:
+        """Empirical estimates of the model's added-mass coefficients (:mod:`shipid.models.empirical`):
+        name -> (value in the model's units, source text).  Used for what a campaign cannot identify."""
+        from shipid.models.empirical import prime_added_mass
+
+        names = [t.name for t in self.terms if t.group == "added mass"]
+        symmetric = "Yrdot" in names and len(self.term("Yrdot").dofs) > 1
+        prime = prime_added_mass(particulars, symmetric)
+        return {n: (prime[n][0] / self.prime_factor(self.term(n), particulars), prime[n][1]) for n in names if n in prime}
 
     def surge_added_mass_estimate(self, particulars) -> float:
         """Söding's X_u̇ = −2.7 ρ ∇^(5/3) / L² (kg)."""
-        return -2.7 * particulars.rho * particulars.displacement ** (5.0 / 3.0) / particulars.L**2
+        from shipid.models.empirical import soding_surge
+
+        return soding_surge(particulars.rho, particulars.displacement, particulars.L)
 
     # --- shared machinery -------------------------------------------------------------------
     def spec(self) -> dict:

@@ -11,9 +11,49 @@ from shipid.atomic import atomic_directory
 from shipid.report.figures import parity_figure, timeseries_figure, zigzag_figure
 from shipid.report.html import HtmlReport, save_figure
 
-__all__ = ["write_comparison_report"]
+__all__ = ["write_comparison_report", "manoeuvre_divergence", "identifiability_table", "MAX_OVERSHOOT_DEG", "MAX_R_PRIME"]
 
 _PREFERRED = ("pure_yaw", "pure_sway", "pure_roll", "yaw_drift", "static_drift")
+MAX_OVERSHOOT_DEG = 90.0
+"""A 10/10 zigzag overshoot beyond this is no ship's: the simulated model has left its envelope."""
+MAX_R_PRIME = 2.0
+"""|r| L / U0 beyond this (a turn of diameter L) is no ship's heading rate."""
+
+
+def manoeuvre_divergence(result, particulars) -> tuple:
+    """(diverged, reason) of a simulated manoeuvre: the simulator stopped it (states out of bounds),
+    a signal or metric is not finite, an overshoot beyond ``MAX_OVERSHOOT_DEG`` or a heading rate beyond
+    ``MAX_R_PRIME`` (r′ = |r| L / U0)."""
+    reasons = []
+    if result.settings.get("diverged"):
+        reasons.append("the simulation left its bounds and was stopped")
+    signals = np.vstack([np.asarray(v, dtype=float) for v in result.signals.values()]) if result.signals else np.zeros((0, 0))
+    if signals.size and not np.all(np.isfinite(signals)):
+        reasons.append("non-finite states")
+    overshoots = [o for o in result.metrics.get("overshoots_deg", []) if o is not None]
+    if any(not np.isfinite(o) for o in overshoots):
+        reasons.append("non-finite overshoot")
+    elif overshoots and max(abs(o) for o in overshoots) > MAX_OVERSHOOT_DEG:
+        reasons.append(f"overshoot {max(abs(o) for o in overshoots):.0f}° (beyond {MAX_OVERSHOOT_DEG:g}°)")
+    r = np.asarray(result.signals.get("r", []), dtype=float)
+    if r.size and np.all(np.isfinite(r)):
+        r_prime = float(np.max(np.abs(r))) * particulars.L / particulars.U0
+        if r_prime > MAX_R_PRIME:
+            reasons.append(f"heading rate r′ = {r_prime:.3g} (beyond {MAX_R_PRIME:g}: a turn tighter than the ship's length)")
+    return bool(reasons), "; ".join(reasons)
+
+
+def identifiability_table(fit) -> pd.DataFrame:
+    """One row per coefficient the campaign does not identify or the user set: status, value, unit,
+    and the source of an estimate or the test that would identify it."""
+    rows = []
+    for c in fit.coefficients.values():
+        if c.status in ("fitted", "at bound"):
+            continue
+        rows.append({"coefficient": c.name, "status": c.status, "value": c.value, "unit": c.unit,
+                     "source": c.source or "",
+                     "test that would identify it": c.advice or (f"linked: {c.link[1]:.4g} x {c.link[0]}" if c.link else "")})
+    return pd.DataFrame(rows, columns=["coefficient", "status", "value", "unit", "source", "test that would identify it"])
 
 
 def _example_runs(campaign, heldout_runs, n=3):
@@ -121,6 +161,16 @@ def write_comparison_report(comparison, out_dir, harmonic=None, harmonic_summary
                 rep.note(note, kind="ok")
             for warning in fit.diagnostics["warnings"]:
                 rep.note(warning)
+            groups = fit.identifiability()
+            rep.heading("Identifiability", level=3)
+            rep.text("; ".join(f"{k}: {len(v)}" for k, v in groups.items() if v)
+                     + ". Identified: fitted to this campaign (or at a physical sign bound); estimated: added mass from a "
+                       "documented empirical formula (the campaign cannot identify it); fixed: set by the user or the "
+                       "model; linked: tied to another coefficient; unidentified: not determined by this campaign.")
+            ident = identifiability_table(fit)
+            if not ident.empty:
+                rep.table(ident, float_format="{:.4g}")
+                ident.to_csv(tmp / f"identifiability_{name}.csv", index=False, float_format="%.10g")
             table = fit.coefficient_table()
             table.to_csv(tmp / f"coefficients_{name}.csv", index=False, float_format="%.10g")
             rep.heading("Coefficients (95 % intervals)", level=3)
@@ -162,32 +212,49 @@ def write_comparison_report(comparison, out_dir, harmonic=None, harmonic_summary
             table.to_csv(tmp / "harmonic_derivatives.csv", index=False, float_format="%.8g")
             harmonic.to_csv(tmp / "harmonic_runs.csv", index=False, float_format="%.8g")
         # --- zigzag with the fitted models
+        zigzag_rows = []
         if campaign.has_rudder:
             from shipid.simulate import imo_criteria, zigzag
             from shipid.simulate.manoeuvres import envelope_warnings
 
             rep.heading("Zigzag 10/10 with the fitted models")
-            fitted = {name: fit.to_vessel() for name, fit in comparison.full_fits.items()}
+            # a model never tested in yaw would turn by extrapolation alone: simulate only those identified in yaw
+            in_yaw = {name: fit.identified_in_yaw() for name, fit in comparison.full_fits.items()}
+            for name, (ok, reason) in in_yaw.items():
+                if not ok:
+                    rep.note(f"{name}: no zigzag simulated: the model is not identified in yaw ({reason}); a manoeuvre would "
+                             "extrapolate it into motions the campaign never tested. Pure yaw PMM or rotating-arm runs would "
+                             "identify its yaw terms.")
+            fitted = {name: fit.to_vessel() for name, fit in comparison.full_fits.items() if in_yaw[name][0]}
             results = {name: zigzag(vessel, dt=0.2) for name, vessel in fitted.items()}
-            fig = zigzag_figure(results, f"10/10 zigzag at U0 = {campaign.particulars.U0:.3g} m/s")
-            save_figure(fig, tmp / "zigzag")
-            rep.figure(fig, "simulated 10/10 zigzag (rudder rate 2.5 deg/s)")
+            if results:
+                fig = zigzag_figure(results, f"10/10 zigzag at U0 = {campaign.particulars.U0:.3g} m/s")
+                save_figure(fig, tmp / "zigzag")
+                rep.figure(fig, "simulated 10/10 zigzag (rudder rate 2.5 deg/s)")
             rows, notes = [], []
             for name, res in results.items():
                 m = res.metrics
+                diverged, why = manoeuvre_divergence(res, campaign.particulars)
                 checks = {c["criterion"]: c for c in imo_criteria(campaign.particulars, res)}
                 first = checks.get("10°/10° zigzag: first overshoot", {})
                 second = checks.get("10°/10° zigzag: second overshoot", {})
-                rows.append({"model": name, "propulsion": res.settings["propulsion_mode"], "diverged": res.settings["diverged"],
+                if diverged:
+                    notes.append(f"{name}: the simulated zigzag DIVERGED ({why}): its overshoots and IMO checks mean nothing.")
+                    first = dict(first, status="not evaluated (diverged)")
+                    second = dict(second, status="not evaluated (diverged)")
+                rows.append({"model": name, "propulsion": res.settings["propulsion_mode"], "diverged": diverged,
                              "1st overshoot (deg)": _or_nan(m.get("overshoot_1_deg")),
                              "IMO limit 1st (deg)": _or_nan(first.get("limit")), "1st": first.get("status", ""),
                              "2nd overshoot (deg)": _or_nan(m.get("overshoot_2_deg")),
                              "IMO limit 2nd (deg)": _or_nan(second.get("limit")), "2nd": second.get("status", ""),
                              "time to 2nd execute (s)": _or_nan(m.get("time_to_second_execute_s")),
-                             "max roll (deg)": float(np.rad2deg(np.abs(res.signals["phi"]).max()))})
+                             "max roll (deg)": float(np.rad2deg(np.abs(res.signals["phi"]).max())) if len(res.t) else np.nan,
+                             "diverged because": why})
                 res.to_pandas().to_csv(tmp / f"zigzag_{name}.csv", index=False, float_format="%.6g")
                 notes += [f"{name}: {w}" for w in envelope_warnings(fitted[name], res)]
-            rep.table(pd.DataFrame(rows), float_format="{:.3g}")
+            zigzag_rows = rows
+            if rows:
+                rep.table(pd.DataFrame(rows), float_format="{:.3g}")
             rep.text("IMO MSC.137(76) 5.3.3 for the 10/10 zigzag (L/V in s): first overshoot ≤ 10° if L/V < 10, "
                      "5 + 0.5 L/V if 10 ≤ L/V < 30, 20° if L/V ≥ 30; second overshoot ≤ 25°, 17.5 + 0.75 L/V, 40° "
                      "respectively. The propeller holds its rate when the model has a propeller section, else the "
@@ -208,6 +275,10 @@ def write_comparison_report(comparison, out_dir, harmonic=None, harmonic_summary
 
         metrics["shipid_version"] = __version__
         metrics["estimators"] = {name: fit.settings["estimator"] for name, fit in comparison.full_fits.items()}
+        metrics["identifiability"] = {name: {**fit.identifiability(), "identified_in_yaw": fit.identified_in_yaw()[0]}
+                                      for name, fit in comparison.full_fits.items()}
+        if zigzag_rows:
+            metrics["zigzag"] = zigzag_rows
         (tmp / "metrics.json").write_text(json.dumps(metrics, indent=1, default=float) + "\n")
         rep.write(tmp / "report.html")
     return out_dir / "report.html"

@@ -14,10 +14,16 @@ def test_observer_converges_on_a_known_bias(dp_sim, observer):
     sim = dp_sim.with_options(observer=observer, wind_feed_forward=False, warm_start=False)
     sc = DPScenario(current_speed=0.8, current_dir_deg=40.0, heading_deg=30.0, duration=2400.0)
     res = sim.run(sc, keep=True, stop_on_drift_off=False).result
-    true_body = sim.mean_load(sc)                       # body frame at the set-point heading
+    late = res.t > 1800.0
+    # the side current heels the 4-DOF hull (about 1°) and the heel changes its yaw moment by ~10 %: the bias
+    # is the current load on the hull as it floats, at the heel the run settles at (zero speed over ground)
+    th = np.deg2rad(sc.current_dir_deg)
+    nu_r = np.array([sc.current_speed * np.cos(th), sc.current_speed * np.sin(th), 0.0, 0.0])
+    heel = float(np.mean(res["phi"][late]))
+    true_body = sim.vessel.forces(nu_r, phi=heel)[[0, 1, 3]]
+    assert np.allclose(sim.mean_load(sc), sim.vessel.forces(nu_r)[[0, 1, 3]])      # upright: the set-point load
     c, s = np.cos(sc.heading), np.sin(sc.heading)
     true_earth = np.array([c * true_body[0] - s * true_body[1], s * true_body[0] + c * true_body[1], true_body[2]])
-    late = res.t > 1800.0
     est = np.array([res["bias_x"][late].mean(), res["bias_y"][late].mean(), res["bias_n"][late].mean()])
     scale = np.abs(true_earth[:2]).max()
     assert np.abs(est[:2] - true_earth[:2]).max() < 0.05 * scale, (est, true_earth)

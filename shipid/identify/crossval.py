@@ -1,7 +1,9 @@
-"""Comparing models on held-out runs: k-fold over whole runs, or a named hold-out.
+"""Cross-validation: comparing models on held-out runs, k-fold over whole runs or a named hold-out.
 
 A run is never split: PMM samples within a run are strongly correlated, so validation on samples of
-a run that was also fitted would flatter every model.
+a run that was also fitted would flatter every model.  (Checking a campaign's files is
+:mod:`shipid.data.validate`; the folds are :mod:`shipid.identify.folds`; which runs a hold-out
+expression selects is :mod:`shipid.identify.holdout`.)
 """
 from __future__ import annotations
 
@@ -10,74 +12,14 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from shipid.errors import InputError
+from shipid.identify.estimators import default_estimator
 from shipid.identify.fit import fit_model
+from shipid.identify.folds import run_strata, split_folds
+from shipid.identify.holdout import Holdout, parse_holdout
 from shipid.identify.metrics import dof_metrics
 
-__all__ = ["Holdout", "parse_holdout", "ModelComparison", "compare_models", "split_folds"]
-
-
-@dataclass(frozen=True)
-class Holdout:
-    """Which runs to hold out: by test type (``test_type=pure_yaw``) or by id (``runs=R010,R011``)."""
-
-    kind: str
-    values: tuple
-
-    def runs_of(self, campaign) -> list:
-        if self.kind == "test_type":
-            unknown = [v for v in self.values if v not in set(campaign.runs["test_type"])]
-            if unknown:
-                raise InputError(f"no run of test type {unknown[0]!r} in the campaign", column="--holdout",
-                                 expected="one of " + ", ".join(sorted(set(campaign.runs["test_type"]))))
-            return list(campaign.runs.index[campaign.runs["test_type"].isin(self.values)])
-        unknown = [v for v in self.values if v not in set(campaign.runs.index)]
-        if unknown:
-            raise InputError(f"run {unknown[0]!r} is not in the campaign", column="--holdout", expected="run ids of the campaign")
-        return list(self.values)
-
-    def __str__(self):
-        return f"{self.kind}={','.join(self.values)}"
-
-
-def parse_holdout(text: str) -> Holdout:
-    key, sep, value = text.partition("=")
-    key = key.strip()
-    values = tuple(v.strip() for v in value.split(",") if v.strip())
-    if not sep or key not in ("test_type", "runs") or not values:
-        raise InputError(f"cannot read hold-out {text!r}", column="--holdout",
-                         expected="test_type=TYPE[,TYPE...] or runs=ID[,ID...]")
-    return Holdout(key, values)
-
-
-def split_folds(run_ids, folds: int, seed: int = 0, strata=None) -> list:
-    """Held-out run lists of a k-fold split over runs.
-
-    With ``strata`` (run id -> a label such as (test type, speed)) the runs of each stratum are dealt
-    round-robin over the folds, so no fold takes every run of a kind and leaves the model to
-    extrapolate where the campaign does have data (stratified group k-fold).
-    """
-    run_ids = list(run_ids)
-    folds = max(2, min(int(folds), len(run_ids)))
-    rng = np.random.default_rng(seed)
-    if strata is None:
-        order = rng.permutation(len(run_ids))
-        return [[run_ids[i] for i in order[j::folds]] for j in range(folds)]
-    groups = {}
-    for run_id in run_ids:
-        groups.setdefault(strata[run_id], []).append(run_id)
-    assignment = {}
-    position = int(rng.integers(folds))
-    for label in sorted(groups, key=str):
-        members = [groups[label][i] for i in rng.permutation(len(groups[label]))]
-        for run_id in members:
-            assignment[run_id] = position % folds
-            position += 1
-    return [[r for r in run_ids if assignment[r] == j] for j in range(folds)]
-
-
-def run_strata(campaign) -> dict:
-    """(test type, speed) of each run: the strata of the default k-fold split."""
-    return {run_id: (row["test_type"], round(float(row["U"]), 3)) for run_id, row in campaign.runs.iterrows()}
+# Holdout, parse_holdout, split_folds and run_strata are re-exported for callers of the former identify.validate
+__all__ = ["Holdout", "parse_holdout", "ModelComparison", "compare_models", "split_folds", "run_strata"]
 
 
 @dataclass
@@ -129,7 +71,8 @@ def compare_models(campaign, models: dict, estimator_factory=None, holdout: Hold
                    auto_links: bool = True) -> ModelComparison:
     """Fit each model on the training runs of each split, predict the held-out runs.
 
-    models : name -> ManoeuvringModel; estimator_factory : () -> a fresh estimator (default OLS), or
+    models : name -> ManoeuvringModel; estimator_factory : () -> a fresh estimator (default: the library default,
+    :func:`~shipid.identify.estimators.default_estimator`), or
     ``factories`` : name -> such a factory, per model; ``fixed`` / ``links`` / ``auto_links`` as for
     :func:`fit_model` (coefficient names a model does not have are skipped for that model).
     With ``holdout`` there is one split; otherwise ``folds``-fold over runs.  ``full_fits`` are the fits
@@ -155,10 +98,8 @@ def compare_models(campaign, models: dict, estimator_factory=None, holdout: Hold
         scheme = f"{folds}-fold over runs (stratified by test type and speed)"
     comparison = ModelComparison(campaign, models, splits, scheme)
     run_col = campaign.samples["run"].to_numpy()
-    from shipid.identify.estimators import OLS
-
     for name, model in models.items():
-        make = (factories or {}).get(name) or estimator_factory or OLS
+        make = (factories or {}).get(name) or estimator_factory or default_estimator
         own_fixed = {k: v for k, v in (fixed or {}).items() if k in model.names}
         own_links = {k: v for k, v in (links or {}).items() if k in model.names}
         predicted = {dof: np.full(len(run_col), np.nan) for dof in campaign.dofs}
