@@ -10,7 +10,7 @@ than the JSON of the same result, and exact: the decoded value equals the result
 
 The scheduler address comes from ``scheduler`` or the ``SHIPID_SCHEDULER`` environment variable, e.g.
 ``tcp://10.0.0.5:8786``; ``"processes"`` or ``"processes:N"`` asks for a local pool of N workers.
-Dask is an optional extra (``pip install shipid[dask]``) imported only when a cluster is asked for.
+Dask is an optional extra (``pip install 'shipid[scale]'``) imported only when a cluster is asked for.
 """
 from __future__ import annotations
 
@@ -190,7 +190,7 @@ def run_tasks(fn: Callable, tasks: Iterable, scheduler: str | None = None, progr
                 from shipid.errors import InputError
 
                 raise InputError("a Dask scheduler was given but dask.distributed is not installed",
-                                 column="scheduler", expected="pip install 'shipid[dask]', or no --scheduler") from exc
+                                 column="scheduler", expected="pip install 'shipid[scale]' (dask[distributed]), or no --scheduler") from exc
             with Client(scheduler) as client:
                 futures = client.map(fn, [tasks[i] for i in todo], pure=False)
                 index = {f.key: i for f, i in zip(futures, todo)}

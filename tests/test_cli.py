@@ -36,14 +36,17 @@ def test_fit_predict_round_trip(campaign_folder, tmp_path, capsys):
     pred = tmp_path / "p.csv"
     assert main(["predict", str(out), str(campaign_folder), "-o", str(pred)]) == 0
     frame = pd.read_csv(pred)
-    assert list(frame.columns) == ["run", "t [s]", "X [N]", "X_measured [N]", "Y [N]", "Y_measured [N]",
-                                   "K [N m]", "K_measured [N m]", "N [N m]", "N_measured [N m]"]
+    # the design's columns (run, t, X, Y, K, N), then the measurements; the units in p.units.json
+    assert list(frame.columns) == ["run", "t", "X", "Y", "K", "N", "X_measured", "Y_measured", "K_measured", "N_measured"]
+    units = json.loads((tmp_path / "p.units.json").read_text())
+    assert units["system"] == "SI" and units["units"]["Y"] == "N" and units["units"]["N_measured"] == "N m"
+    assert set(units["units"]) == set(frame.columns)
     measured = pd.read_csv(campaign_folder / "timeseries.csv")
     assert len(frame) == len(measured)
     assert (frame["run"].astype(str) == measured.run.astype(str)).all()
-    assert frame["Y_measured [N]"].to_numpy() == pytest.approx(measured.Y.to_numpy(), rel=1e-9, abs=1e-9)
-    r2 = 1 - ((frame["Y [N]"] - measured.Y) ** 2).sum() / ((measured.Y - measured.Y.mean()) ** 2).sum()
-    assert r2 > 0.99
+    assert frame["Y_measured"].to_numpy() == pytest.approx(measured.Y.to_numpy(), rel=1e-9, abs=1e-9)
+    r2 = 1 - ((frame["Y"] - measured.Y) ** 2).sum() / ((measured.Y - measured.Y.mean()) ** 2).sum()
+    assert r2 > 0.99 and units["r2"]["Y"] == pytest.approx(r2, rel=1e-6)
 
 
 @pytest.mark.parametrize("estimator", ["ridge", "constrained"])

@@ -53,7 +53,7 @@ def _r2(measured, predicted):
 
 def test_si_campaign_gets_si_columns_with_units(files, tmp_path, capsys):
     out = tmp_path / "p.csv"
-    assert main(["predict", str(files["model4"]), str(files["si"]), "-o", str(out)]) == 0
+    assert main(["predict", str(files["model4"]), str(files["si"]), "-o", str(out), "--units-in-header"]) == 0
     assert "SI units" in capsys.readouterr().out
     frame = pd.read_csv(out, dtype={"run": str})
     assert list(frame.columns) == ["run", "t [s]", "X [N]", "X_measured [N]", "Y [N]", "Y_measured [N]",
@@ -73,7 +73,7 @@ def test_si_campaign_gets_si_columns_with_units(files, tmp_path, capsys):
 @pytest.mark.parametrize("source", ["prime", "prime_h5"])
 def test_prime_campaign_gets_prime_columns(files, tmp_path, capsys, source):
     out = tmp_path / "p.csv"
-    assert main(["predict", str(files["model4"]), str(files[source]), "-o", str(out)]) == 0
+    assert main(["predict", str(files["model4"]), str(files[source]), "-o", str(out), "--units-in-header"]) == 0
     assert "prime units" in capsys.readouterr().out
     frame = pd.read_csv(out, dtype={"run": str})
     assert list(frame.columns) == ["run", "t'", "X'", "X'_measured", "Y'", "Y'_measured", "K'", "K'_measured",
@@ -81,7 +81,7 @@ def test_prime_campaign_gets_prime_columns(files, tmp_path, capsys, source):
     # measured: exactly the prime file's values; predicted: the SI prediction over the run's ½ρU²L² (L³)
     raw = pd.read_csv(files["prime"] / "timeseries.csv", dtype={"run": str})
     si_out = tmp_path / "si.csv"
-    assert main(["predict", str(files["model4"]), str(files["si"]), "-o", str(si_out)]) == 0
+    assert main(["predict", str(files["model4"]), str(files["si"]), "-o", str(si_out), "--units-in-header"]) == 0
     si = pd.read_csv(si_out, dtype={"run": str})
     runs = pd.read_csv(files["si"] / "runs.csv", dtype={"run": str}).set_index("run")
     U = runs["U"].reindex(si["run"]).to_numpy()
@@ -99,7 +99,7 @@ def test_prime_campaign_gets_prime_columns(files, tmp_path, capsys, source):
 
 def test_three_dof_model_on_four_dof_campaign_warns_and_leaves_out_k(files, tmp_path, capsys):
     out = tmp_path / "p.csv"
-    assert main(["predict", str(files["model3"]), str(files["si"]), "-o", str(out)]) == 0
+    assert main(["predict", str(files["model3"]), str(files["si"]), "-o", str(out), "--units-in-header"]) == 0
     err = capsys.readouterr().err
     assert "warning" in err and "3 DOF" in err and "without roll" in err and "K is not predicted" in err
     columns = list(pd.read_csv(out, nrows=1).columns)
@@ -108,7 +108,7 @@ def test_three_dof_model_on_four_dof_campaign_warns_and_leaves_out_k(files, tmp_
 
 def test_four_dof_model_on_three_dof_campaign_warns(files, tmp_path, capsys):
     out = tmp_path / "p.csv"
-    assert main(["predict", str(files["model4"]), str(files["three"]), "-o", str(out)]) == 0
+    assert main(["predict", str(files["model4"]), str(files["three"]), "-o", str(out), "--units-in-header"]) == 0
     err = capsys.readouterr().err
     assert "warning" in err and "4 DOF" in err and "upright" in err
     columns = list(pd.read_csv(out, nrows=1).columns)
@@ -129,8 +129,8 @@ def test_errors_exit_2_and_leave_nothing(files, tmp_path, capsys):
     runs.drop(columns=[c for c in ("delta_deg",) if c in runs.columns]).to_csv(no_rudder / "runs.csv", index=False)
     pd.read_csv(files["si"] / "timeseries.csv", dtype={"run": str}).drop(columns=["delta"]).to_csv(
         no_rudder / "timeseries.csv", index=False)
-    assert main(["predict", str(files["model4"]), str(no_rudder), "-o", str(out)]) == 2
+    assert main(["predict", str(files["model4"]), str(no_rudder), "-o", str(out), "--units-in-header"]) == 2
     assert "delta" in capsys.readouterr().err
-    assert main(["predict", str(tmp_path / "missing.vessel.json"), str(files["si"]), "-o", str(out)]) == 2
+    assert main(["predict", str(tmp_path / "missing.vessel.json"), str(files["si"]), "-o", str(out), "--units-in-header"]) == 2
     assert main(["predict", str(files["model4"]), str(files["si"]), "-o", str(tmp_path)]) == 2   # a folder
     assert not out.exists() and not [p for p in tmp_path.iterdir() if p.name.startswith(".")]

@@ -64,3 +64,10 @@ def test_check_names_the_file_of_a_bad_campaign(tmp_path, capsys):
     shutil.copytree(ROOT / "datasets" / "mariner", folder, ignore=shutil.ignore_patterns("timeseries.csv"))
     assert main(["check", str(folder)]) == 2
     assert "timeseries.csv" in capsys.readouterr().err
+
+
+def test_demo_outside_the_repository_says_where_the_data_is(tmp_path, capsys):
+    out = tmp_path / "demo"
+    assert main(["demo", "--datasets", str(tmp_path / "nowhere"), "-o", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert "--datasets" in err and "container_son_nomoto" in err and not out.exists()

@@ -1,6 +1,7 @@
 """``shipid demo``: the whole loop on the bundled campaigns."""
 from __future__ import annotations
 
+import sys
 from pathlib import Path
 
 from shipid.cli.common import RAW
@@ -40,6 +41,17 @@ def run(args) -> int:
     from shipid.report.compare import write_comparison_report
 
     datasets, models_dir, out = Path(args.datasets), Path(args.models_dir), Path(args.output)
+    present = [name for name in CAMPAIGNS if (datasets / name).is_dir()]
+    if not present:
+        from shipid.errors import InputError
+
+        # outside the repository there is no sample data: say so instead of writing an empty report
+        raise InputError(f"none of the sample campaigns ({', '.join(CAMPAIGNS)}) is in {datasets.resolve()}",
+                         column="--datasets", expected="the repository's datasets/ folder (run `shipid demo` from a "
+                         "clone of the repository, or give --datasets PATH/TO/datasets)")
+    for name in CAMPAIGNS:
+        if name not in present:
+            print(f"shipid demo: warning: {datasets / name} is missing: that campaign is left out", file=sys.stderr)
     reports = []
     for name in CAMPAIGNS:
         folder = datasets / name

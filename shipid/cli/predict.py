@@ -11,10 +11,13 @@ from shipid.errors import InputError
 
 HELP = """Predict the forces of a saved model for every sample of a campaign, beside the measured ones.
 
-Writes a CSV in the campaign's own system of units, the unit in every header:
-  SI campaign:     run, t [s], X [N], X_measured [N], Y [N], Y_measured [N], K [N m], K_measured [N m], N [N m], N_measured [N m]
-  prime campaign:  run, t', X', X'_measured, Y', Y'_measured, ... (SNAME: X' = X/(rho U^2 L^2/2),
-                   K', N' with L^3, U the run's speed and L, rho the campaign's, exactly as its files)
+Writes a CSV in the campaign's own system of units (SI, or prime for a prime campaign: SNAME,
+X' = X/(rho U^2 L^2/2), K', N' with L^3, U the run's speed and L, rho the campaign's, exactly as its files):
+  run, t, X, Y, K, N, X_measured, Y_measured, K_measured, N_measured
+and beside it OUTPUT.units.json: the unit of every column, the system, the files and R² per DOF.
+With --units-in-header the headers carry the units instead, each prediction beside its measurement:
+  SI campaign:     run, t [s], X [N], X_measured [N], Y [N], Y_measured [N], ..., N [N m], N_measured [N m]
+  prime campaign:  run, t', X', X'_measured, Y', Y'_measured, ...
 "Measured" is the campaign's hull force as the model sees it (with rigid-body inertia added back when
 the campaign says forces_include_inertia). A DOF only the model has gets no measured column, one only
 the campaign has no predicted column, and the command warns: a 3-DOF model (fitted without roll) on a
@@ -32,7 +35,10 @@ def register(sub):
     p = sub.add_parser("predict", help="predict forces of a vessel file for a campaign", description=HELP, formatter_class=RAW)
     p.add_argument("vessel", help="vessel file (*.vessel.json)")
     p.add_argument("campaign", help="campaign folder or HDF5 file")
-    p.add_argument("-o", "--output", required=True, help="CSV file to write")
+    p.add_argument("-o", "--output", required=True, help="CSV file to write (and OUTPUT.units.json beside it)")
+    p.add_argument("--units-in-header", action="store_true",
+                   help="headers with units (X [N], X_measured [N], ...; prime: X', X'_measured) instead of the "
+                        "plain names run, t, X, Y, K, N, X_measured, ... (default: plain names + OUTPUT.units.json)")
     p.set_defaults(func=run)
 
 
@@ -78,8 +84,10 @@ def particulars_mismatch(vessel, campaign) -> str | None:
             "Likely a vessel file of another ship or scale.")
 
 
-def prediction_table(vessel, campaign, prime: bool) -> pd.DataFrame:
-    """run, t and, per DOF, predicted then measured forces, SI or prime (see HELP), headers with units."""
+def prediction_table(vessel, campaign, prime: bool, units_in_header: bool = True) -> pd.DataFrame:
+    """run, t and the predicted and measured forces, SI or prime (see HELP): with ``units_in_header`` each
+    prediction beside its measurement with the unit in the header, else the plain names of the design
+    (run, t, X, Y, K, N, then X_measured, ...)."""
     from shipid.units import UNITS, PrimeSystem
 
     predicted = vessel.forces_of_campaign(campaign)
@@ -92,15 +100,35 @@ def prediction_table(vessel, campaign, prime: bool) -> pd.DataFrame:
         return system.to_prime(values, kind, U) if prime else values
 
     def header(name, kind, suffix=""):
+        if not units_in_header:
+            return f"{name}{suffix}"
         return f"{name}'{suffix}" if prime else f"{name}{suffix} [{UNITS[kind]}]"
 
     frame = {"run": samples["run"].to_numpy(), header("t", "time"): own(samples["t"], "time")}
+    measured = {}
     for dof in DOFS:
         if dof in vessel.dofs:
             frame[header(dof, _KIND[dof])] = own(np.broadcast_to(predicted[dof], len(samples)), _KIND[dof])
         if dof in campaign.dofs:
-            frame[header(dof, _KIND[dof], "_measured")] = own(campaign.column(dof), _KIND[dof])
+            (frame if units_in_header else measured)[header(dof, _KIND[dof], "_measured")] = own(campaign.column(dof), _KIND[dof])
+    frame.update(measured)
     return pd.DataFrame(frame)
+
+
+def column_units(columns, prime: bool) -> dict:
+    """The unit of each plain-named column (prime: "-" for forces and t' = tU/L)."""
+    from shipid.units import UNITS
+
+    out = {}
+    for c in columns:
+        base = c.replace("_measured", "")
+        if c == "run":
+            out[c] = "id"
+        elif base == "t":
+            out[c] = "- (t' = t U/L)" if prime else UNITS["time"]
+        else:
+            out[c] = "- (prime, SNAME)" if prime else UNITS[_KIND[base]]
+    return out
 
 
 def run(args) -> int:
@@ -121,12 +149,25 @@ def run(args) -> int:
     for warning in (dof_mismatch(vessel.dofs, campaign.dofs), particulars_mismatch(vessel, campaign)):
         if warning:
             print(f"shipid predict: warning: {warning}", file=sys.stderr)
-    frame = prediction_table(vessel, campaign, prime)
+    frame = prediction_table(vessel, campaign, prime, units_in_header=args.units_in_header)
+    pairs = [(c, c.replace("_measured", "")) for c in frame.columns if "_measured" in c]
+    r2 = {p.split()[0].rstrip("'"): dof_metrics(frame[m].to_numpy(), frame[p].to_numpy())["r2"]
+          for m, p in pairs if p in frame.columns}
+    fit = ", ".join(f"{d} {v:.4f}" for d, v in r2.items())
+    units_file = None
+    if not args.units_in_header:
+        from pathlib import Path
+
+        from shipid.atomic import atomic_write_json
+
+        units_file = Path(f"{args.output}").with_suffix("").with_suffix(".units.json") \
+            if str(args.output).endswith(".csv") else Path(f"{args.output}.units.json")
+        info = {"system": "prime" if prime else "SI", "units": column_units(frame.columns, prime),
+                "vessel": str(args.vessel), "campaign": str(args.campaign), "r2": r2}
     with atomic_path(args.output, suffix=".csv") as tmp:
         frame.to_csv(tmp, index=False, float_format="%.10g")
-    pairs = [(c, c.replace("_measured", "")) for c in frame.columns if "_measured" in c]
-    fit = ", ".join(f"{p.split()[0]} {dof_metrics(frame[m].to_numpy(), frame[p].to_numpy())['r2']:.4f}"
-                    for m, p in pairs if p in frame.columns)
+        if units_file is not None:
+            atomic_write_json(units_file, info)
     print(f"wrote {args.output} ({len(frame)} samples, {len(campaign.runs)} runs, {'prime' if prime else 'SI'} units"
           + (f"; R² {fit}" if fit else "") + ")")
     return 0

@@ -17,21 +17,16 @@ from shipid.environment.hull import resolve_hull
 from shipid.errors import InputError
 from shipid.vessel import load_vessel
 
-from conftest import CONTAINER_THRUSTERS, ROOT
+from conftest import CONTAINER_THRUSTERS
 
-MODELS = ROOT / "models"
-LAGRANGIAN = MODELS / "container_son_nomoto_lagrangian.vessel.json"
-ABKOWITZ = MODELS / "container_son_nomoto_abkowitz.vessel.json"
+@pytest.fixture(scope="module")
+def vessel(fitted_container_vessels):
+    return load_vessel(fitted_container_vessels["lagrangian"])
 
 
 @pytest.fixture(scope="module")
-def vessel():
-    return load_vessel(LAGRANGIAN)
-
-
-@pytest.fixture(scope="module")
-def current(vessel):
-    return ModelCurrent(vessel, source=LAGRANGIAN)
+def current(vessel, fitted_container_vessels):
+    return ModelCurrent(vessel, source=fitted_container_vessels["lagrangian"])
 
 
 def test_sign_convention_by_hand(current):
@@ -108,7 +103,8 @@ def test_more_current_no_more_wind_capability(vessel):
     assert table.loc[90.0, 1.0] > 0
 
 
-def test_abkowitz_vessel_is_refused_with_a_pointer_to_dnv():
+def test_abkowitz_vessel_is_refused_with_a_pointer_to_dnv(fitted_container_vessels):
+    ABKOWITZ = fitted_container_vessels["abkowitz"]
     vessel = load_vessel(ABKOWITZ)
     assert not vessel.valid_at_low_speed
     with pytest.raises(InputError) as info:
@@ -118,9 +114,10 @@ def test_abkowitz_vessel_is_refused_with_a_pointer_to_dnv():
     assert info.value.column == "current_model" and Path(str(info.value.file)).name == ABKOWITZ.name
 
 
-def test_cli_refuses_abkowitz_and_writes_nothing(tmp_path):
+def test_cli_refuses_abkowitz_and_writes_nothing(tmp_path, fitted_container_vessels):
     from shipid.capability.pipeline import run_capability
 
+    ABKOWITZ = fitted_container_vessels["abkowitz"]
     out = tmp_path / "out"
     with pytest.raises(InputError, match="current-model dnv"):
         run_capability({"vessel": str(ABKOWITZ), "thrusters": str(CONTAINER_THRUSTERS), "current_model": "model"},

@@ -6,9 +6,7 @@ import shutil
 from shipid.capability.outputs import read_table
 from shipid.capability.pipeline import run_capability
 
-from conftest import CONTAINER_THRUSTERS, ROOT
-
-VESSEL = ROOT / "models" / "container_son_nomoto_lagrangian.vessel.json"
+from conftest import CONTAINER_THRUSTERS
 
 
 def _opts(vessel):
@@ -16,9 +14,9 @@ def _opts(vessel):
             "waves": "none", "step_deg": 45.0, "current_model": "model", "failures": False}
 
 
-def test_changed_vessel_file_is_recomputed(tmp_path):
+def test_changed_vessel_file_is_recomputed(tmp_path, fitted_container_vessels):
     vessel = tmp_path / "v.vessel.json"
-    shutil.copy(VESSEL, vessel)
+    shutil.copy(fitted_container_vessels["lagrangian"], vessel)
     out = tmp_path / "out"
     run_capability(_opts(vessel), tmp_path, out, progress=False)
     first = read_table(out / "capability.csv")["max_wind"].to_numpy()
