@@ -261,13 +261,34 @@ def add_model_options(parser):
                         help="lagrangian low-speed drag: match it to the fitted drag at 0.1·U0 (default), set it from "
                              "time constants, or fit it (needs slow runs; with --estimator nonlinear also its decay)")
     parser.add_argument("--asymmetry", action="store_true", help="abkowitz: add propeller-asymmetry terms Y0, Y0u, ...")
+    parser.add_argument("--propeller", choices=["none", "thrust", "kt"], default=None,
+                        help="lagrangian propeller term: thrust (the measured thrust column, X_T·T), kt (T = ρ n|n| D⁴ K_T(J) "
+                             "from the rate n, J = u(1−w)/(nD), K_T from hull.KT), none (default: thrust when measured, kt "
+                             "when n, hull.propeller_diameter and hull.KT are given, else none; the fit notes which)")
+    parser.add_argument("--rudder-inflow", choices=["u", "slipstream"], default=None,
+                        help="lagrangian rudder inflow: u (u²), or slipstream (MMG: the propeller's slipstream, needs the "
+                             "thrust; default when hull.slipstream_kappa is given, else u)")
+    parser.add_argument("--crossflow", choices=["strip", "norrbin"], default=None,
+                        help="lagrangian cross-flow drag: strip (one strip integral of |v+xr|(v+xr) for drift and yaw; default "
+                             "for L/B ≥ 3) or norrbin (the four terms |v|v, |r|v, |v|r, |r|r; default for L/B < 3)")
+    parser.add_argument("--cubic", choices=["over_U", "plain"], default=None,
+                        help="lagrangian cubic terms: over_U (v³/U, r³/U, ... as the prime system implies; default) or plain (v³, r³, ...)")
+    parser.add_argument("--sway-cubic", action="store_true",
+                        help="lagrangian: add the induced-drag term v³/U in sway (off by default: drift runs cannot tell it "
+                             "from the cross-flow drag)")
 
 
 def model_options(kind: str, args) -> dict:
     if kind == "lagrangian":
         # the nonlinear estimator fits the decay of the low-speed drag, so that drag is fitted too
         low_speed = "fit" if getattr(args, "estimator", None) == "nonlinear" else args.low_speed
-        return {"heel": not args.no_heel, "low_speed": low_speed}
+        out = {"heel": not args.no_heel, "low_speed": low_speed}
+        for key in ("propeller", "rudder_inflow", "crossflow", "cubic"):
+            if getattr(args, key, None) is not None:
+                out[key] = getattr(args, key)
+        if getattr(args, "sway_cubic", False):
+            out["sway_cubic"] = True
+        return out
     return {"asymmetry": args.asymmetry}
 
 
@@ -293,3 +314,22 @@ def estimator_factory(args, kind: str):
         solver = solver.upper()
     make_estimator(name, solver=solver)          # an option the estimator does not take fails now, not per fold
     return lambda: make_estimator(name, solver=solver)
+
+
+def cli_model(kind: str, campaign, args):
+    """The model of ``kind`` for ``campaign`` with the command line's model options; an option the model or
+    the campaign cannot take is an :class:`InputError` naming the options (exit 2), not a traceback."""
+    from shipid.errors import ShipIdError
+    from shipid.models import model_for_campaign
+
+    options = model_options(kind, args)
+    try:
+        return model_for_campaign(kind, campaign, **options)
+    except ShipIdError:
+        raise
+    except (ValueError, TypeError) as exc:
+        given = ", ".join(f"--{k.replace('_', '-')} {v}" for k, v in options.items()
+                          if k in ("propeller", "rudder_inflow", "crossflow", "cubic")) or "the model options"
+        raise InputError(f"the {kind} model cannot be built with these options: {exc}", column=given,
+                         expected="options the campaign supports (see --help)") from None
+

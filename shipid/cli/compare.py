@@ -6,7 +6,7 @@ import re
 import warnings
 from pathlib import Path
 
-from shipid.cli.common import (RAW, add_model_options, estimator_factory, fit_options, model_options, parse_fix_items,
+from shipid.cli.common import (RAW, add_model_options, estimator_factory, fit_options, cli_model, parse_fix_items,
                                parse_link_items, progress, resolve_assignments)
 from shipid.errors import InputError
 
@@ -124,7 +124,6 @@ def once_per_place(caught) -> None:
 def run(args) -> int:
     from shipid.data import read_campaign
     from shipid.identify.holdout import parse_holdout
-    from shipid.models import model_for_campaign
 
     # every option is checked before the campaign is read and before any fit
     holdout = parse_holdout(args.holdout) if args.holdout else None
@@ -134,7 +133,7 @@ def run(args) -> int:
     if holdout is None and args.folds < 2:
         raise InputError(f"{args.folds} folds", column="--folds", expected="at least 2 folds")
     campaign = read_campaign(args.campaign)
-    models = {kind: model_for_campaign(kind, campaign, **model_options(kind, args)) for kind in args.models}
+    models = {kind: cli_model(kind, campaign, args) for kind in args.models}
     fixed = resolve_assignments(fixes, models, campaign.particulars, "--fix")
     links = resolve_assignments(link_items, models, campaign.particulars, "--link")
     factories = {kind: estimator_factory(args, kind) for kind in args.models}

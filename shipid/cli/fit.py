@@ -5,7 +5,7 @@ import json
 import sys
 from pathlib import Path
 
-from shipid.cli.common import (RAW, add_model_options, describe_fixed, estimator_factory, fit_options, model_options,
+from shipid.cli.common import (RAW, add_model_options, describe_fixed, estimator_factory, fit_options, cli_model,
                                parse_fix_items, parse_link_items, resolve_assignments)
 
 HELP = """Fit a manoeuvring model to a PMM campaign and write the vessel file.
@@ -47,13 +47,12 @@ def fit_and_fixed(args, campaign=None):
     """(FitResult, the --fix values applied: name -> value in the model's units)."""
     from shipid.data import read_campaign
     from shipid.identify import fit_model
-    from shipid.models import model_for_campaign
 
     fixes, links = parse_fix_items(args.fix), parse_link_items(args.link)     # syntax before any reading
     campaign = read_campaign(args.campaign) if campaign is None else campaign
     if campaign.ignored_columns:
         print("note: columns not used by the models: " + ", ".join(campaign.ignored_columns), file=sys.stderr)
-    model = model_for_campaign(args.model, campaign, **model_options(args.model, args))
+    model = cli_model(args.model, campaign, args)
     models = {args.model: model}
     fixed = resolve_assignments(fixes, models, campaign.particulars, "--fix")[args.model]
     linked = resolve_assignments(links, models, campaign.particulars, "--link")[args.model]
