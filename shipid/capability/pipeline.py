@@ -38,6 +38,7 @@ dnv-l1, the utilisation at each Table 2-1 row tried.
 """
 from __future__ import annotations
 
+import logging
 import sys
 from pathlib import Path
 
@@ -176,8 +177,13 @@ def _run_cleanly(study, scheduler, target, progress, out_dir, notes=()):
         raise
 
 
+_log = logging.getLogger("shipid.capability")
+
+
 def _say(message: str) -> None:
-    print(f"shipid capability: {message}", file=sys.stderr)
+    """What a run tells its user, logged for the command line to print: notes and warnings at WARNING (so a
+    library user sees them even without logging set up), the hull origins at INFO."""
+    _log.log(logging.WARNING if message.startswith(("note:", "warning:")) else logging.INFO, message)
 
 
 def run_capability(opts: dict, base_dir, out_dir, progress=True, source=None, given=None) -> dict:

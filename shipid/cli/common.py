@@ -10,7 +10,21 @@ from dataclasses import dataclass
 
 from shipid.errors import InputError
 
-RAW = argparse.RawDescriptionHelpFormatter
+class HelpFormatter(argparse.RawDescriptionHelpFormatter):
+    """The description and epilog as written (examples keep their lines), and every option's default in its
+    help when the text does not already state it."""
+
+    def _get_help_string(self, action):
+        text = action.help or ""
+        default = action.default
+        if ("default" in text or default is None or default is False or default == argparse.SUPPRESS or not action.option_strings
+                or isinstance(action, argparse._HelpAction)):
+            return text
+        shown = ",".join(map(str, default)) if isinstance(default, (list, tuple)) else default
+        return f"{text} (default: {shown})"
+
+
+RAW = HelpFormatter
 _NAME = re.compile(r"[A-Za-z_][A-Za-z0-9_]*")
 
 #: the names of shipid.identify.estimators.ESTIMATOR_NAMES and its DEFAULT_ESTIMATOR (kept here so that

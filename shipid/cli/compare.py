@@ -41,7 +41,8 @@ no figures, no classic PMM analysis, no zigzag): a fraction of the time.
 def register(sub):
     p = sub.add_parser("compare", help="compare models on held-out runs (HTML report)", description=HELP, formatter_class=RAW)
     p.add_argument("campaign", help="campaign folder or HDF5 file")
-    p.add_argument("--models", nargs="+", choices=["lagrangian", "abkowitz"], default=["lagrangian", "abkowitz"])
+    p.add_argument("--models", nargs="+", choices=["lagrangian", "abkowitz"], default=["lagrangian", "abkowitz"],
+                   help="the models to fit and compare")
     p.add_argument("--holdout", metavar="CONDITION",
                    help="hold out the runs meeting CONDITION, e.g. \"U>=1.1\", \"abs(beta_deg)>=20\", test_type=pure_yaw, "
                         "runs=R01,R02, combined with and/or/not (default: k-fold over runs)")

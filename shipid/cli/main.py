@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import argparse
+import logging
 import os
 import sys
 import warnings
@@ -72,12 +73,53 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+class _CommandFormatter(logging.Formatter):
+    """``shipid capability: message`` from a record of the logger ``shipid.capability``."""
+
+    def format(self, record):
+        part = record.name.split(".")[1] if record.name.count(".") else "shipid"
+        return f"shipid {part}: {record.getMessage()}"
+
+
+def _log_to_stderr():
+    """Route the library's log messages (logger ``shipid``, INFO and above) to stderr for this command;
+    returns a function that undoes it.  The stream is looked up now, so a redirected stderr is honoured."""
+    logger = logging.getLogger("shipid")
+    handler = logging.StreamHandler(sys.stderr)
+    handler.setFormatter(_CommandFormatter())
+    before = (logger.level, logger.propagate)
+    logger.addHandler(handler)
+    logger.setLevel(logging.INFO)
+    logger.propagate = False
+
+    def undo():
+        logger.removeHandler(handler)
+        logger.setLevel(before[0])
+        logger.propagate = before[1]
+
+    return undo
+
+
+def _negative_values(argv: list) -> list:
+    """``--current -1,0.5`` as ``--current=-1,0.5``: argparse takes a value list that starts with a minus sign for
+    an option (a lone ``-1`` it does accept); such a value after a long option is joined to it."""
+    out = []
+    for token in argv:
+        if (out and out[-1].startswith("--") and "=" not in out[-1] and len(token) > 1 and token[0] == "-"
+                and (token[1].isdigit() or token[1] == ".") and "," in token):
+            out[-1] = f"{out[-1]}={token}"
+        else:
+            out.append(token)
+    return out
+
+
 def main(argv=None) -> int:
     parser = build_parser()
-    args = parser.parse_args(argv)
+    args = parser.parse_args(_negative_values(list(sys.argv[1:] if argv is None else argv)))
     if not getattr(args, "func", None):
         parser.print_help()
         return EXIT_USAGE
+    undo_logging = _log_to_stderr()
     try:
         with warnings.catch_warnings():
             warnings.showwarning = _warning_printer(args.command, warnings.showwarning)
@@ -92,6 +134,8 @@ def main(argv=None) -> int:
     except KeyboardInterrupt:
         print("interrupted", file=sys.stderr)
         return 130
+    finally:
+        undo_logging()
 
 
 if __name__ == "__main__":  # pragma: no cover

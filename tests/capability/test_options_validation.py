@@ -59,6 +59,21 @@ def test_cli_bad_values_are_typed_errors(tmp_path, flags):
 
 def test_cli_notes_ignored_options_on_stderr(tmp_path, capsys):
     out = tmp_path / "out"
-    assert _cli(["--thrusters", str(CONTAINER_THRUSTERS), "--step", "90", "--method", "dnv-l1", "--current", "0.5",
-                 "-o", str(out)]) == 0
-    assert "ignored" in capsys.readouterr().err
+    from shipid.cli.main import main
+
+    assert main(["capability", "--thrusters", str(CONTAINER_THRUSTERS), "--step", "90", "--method", "dnv-l1",
+                 "--current", "0.5", "-o", str(out)]) == 0
+    assert "shipid capability: note: currents: ignored" in capsys.readouterr().err
+
+
+def test_the_library_logs_its_notes_instead_of_printing(tmp_path, capsys, caplog):
+    import logging
+
+    out = tmp_path / "out"
+    with caplog.at_level(logging.INFO, logger="shipid"):
+        assert _cli(["--thrusters", str(CONTAINER_THRUSTERS), "--step", "90", "--method", "dnv-l1", "--current", "0.5",
+                     "-o", str(out)]) == 0
+    assert "ignored" not in capsys.readouterr().err
+    notes = [r for r in caplog.records if r.name == "shipid.capability"]
+    assert any("currents: ignored" in r.getMessage() and r.levelno == logging.WARNING for r in notes)
+    assert any("hull quantities and where each came from" in r.getMessage() for r in notes)
