@@ -10,10 +10,11 @@ Layers (a module imports only from layers above it in this list):
     simulate, environment,         the time-domain core (plant, integrators, compiled runs) and the IMO
     thrusters, control, execute    manoeuvres; environment, thrusters, controllers and observers shared by
                                    the pipelines; sweeps
-    capability, dp, mooring        the pipelines
-    report                         figures and HTML (the only place that plots; pipelines' orchestration
-                                   modules write their report sections through it)
-    cli                            the command line (thin)
+    capability, dp, mooring        the pipelines' domain code (no report, no command line)
+    report                         figures and HTML (the only place that plots): renders results, computes nothing
+    workflow                       the stages (fit, compare, export, manoeuvre, capability, dp, mooring): run the
+                                   domain code, hand the results to the report
+    cli                            the command line (thin: parses and calls the workflow)
 """
 from __future__ import annotations
 

@@ -278,7 +278,7 @@ def test_collinear_sets_are_separated_and_the_right_tests_named():
 def test_report_labels_a_diverged_zigzag():
     from types import SimpleNamespace
 
-    from shipid.report.compare import manoeuvre_divergence
+    from shipid.workflow.compare import manoeuvre_divergence
 
     part = example_particulars(False)
     t = np.arange(100) * 0.5
@@ -308,7 +308,7 @@ def test_every_added_mass_estimate_makes_the_static_fit_physical():
 
 def test_report_simulates_no_zigzag_with_a_model_never_tested_in_yaw(tmp_path):
     from shipid.identify.crossval import compare_models
-    from shipid.report.compare import write_comparison_report
+    from shipid.workflow.compare import write_comparison_report
 
     campaign, model, _ = static_campaign("lagrangian", roll=False)
     comparison = compare_models(campaign, {"lagrangian": model}, estimator_factory=OLS, folds=2)

@@ -13,8 +13,11 @@ LAYERS = {
     "data": 1, "models": 2, "vessel": 3, "identify": 4, "synthetic": 4, "simulate": 5,
     "environment": 5, "thrusters": 5, "execute": 5, "control": 5,
     "capability": 6, "dp": 6, "mooring": 6,
-    "report": 7, "cli": 8,
+    "report": 7, "workflow": 8, "cli": 9,
 }
+# The workflow layer (shipid.workflow) runs the stages: it sits above the domain packages (identify, simulate,
+# capability, dp, mooring) and the report, which only renders the results it is handed, and below the command
+# line, which parses and calls it.  No domain package imports the report or the workflow.
 
 
 def _imports(path: Path):
@@ -44,11 +47,32 @@ def test_lower_layers_do_not_import_higher_ones():
                 continue
             target = module.split(".")[1]
             target_layer = LAYERS.get(target)
-            # the capability pipeline's orchestration (pipeline.py, cli.py) writes its report section
-            ui = name in ("capability", "dp", "mooring") and path.name in ("pipeline.py", "cli.py") and target == "report"
-            if target_layer is not None and target_layer > layer and not ui:
+            if target_layer is not None and target_layer > layer:
                 problems.append(f"{path.relative_to(ROOT)} imports {module}")
     assert not problems, problems
+
+
+def test_domain_packages_never_reach_the_report_or_the_workflow():
+    """The stages write their reports from shipid.workflow: a domain package that imports shipid.report (or the
+    workflow, or the command line) has taken over the workflow's job."""
+    domain = ("data", "models", "vessel", "identify", "synthetic", "simulate", "environment", "thrusters", "control",
+              "execute", "capability", "dp", "mooring")
+    offenders = []
+    for path in ROOT.rglob("*.py"):
+        name, _ = _layer_of(path)
+        if name in domain:
+            offenders += [f"{path.relative_to(ROOT)} imports {m}" for m in _imports(path)
+                          if m.split(".")[:2] in (["shipid", "report"], ["shipid", "workflow"], ["shipid", "cli"])]
+    assert not offenders, offenders
+
+
+def test_the_report_renders_and_computes_nothing():
+    """The report turns results into pages and figures: no fitting, no simulation, no study of its own."""
+    computing = ("shipid.identify", "shipid.simulate", "shipid.capability", "shipid.dp", "shipid.mooring",
+                 "shipid.workflow", "shipid.cli")
+    offenders = [f"{p.relative_to(ROOT)} imports {m}" for p in (ROOT / "report").rglob("*.py") for m in _imports(p)
+                 if m.startswith(computing)]
+    assert not offenders, offenders
 
 
 def test_numerical_core_does_not_plot():

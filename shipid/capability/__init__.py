@@ -6,7 +6,7 @@
 - :mod:`~shipid.capability.sweep` — headings × currents × cases through :mod:`shipid.execute`.
 - :mod:`~shipid.capability.oracle` — the paper's brute-force incremental search (test oracle, baseline).
 - :mod:`~shipid.capability.surrogate` — the MLP of the paper's §5, portable JSON weights.
-- :mod:`~shipid.capability.cli`, :mod:`~shipid.capability.pipeline` — command line and ``shipid run``.
+- :mod:`~shipid.capability.pipeline` — the inputs and checked studies that :mod:`shipid.workflow.capability` runs.
 """
 from shipid.capability.sweep import CapabilityResult, CapabilityStudy, run_study
 

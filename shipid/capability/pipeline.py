@@ -1,4 +1,5 @@
-"""A capability study from plain options: shared by ``shipid capability`` and ``shipid run``.
+"""A capability study from plain options: the inputs, the studies and the checked sweep that
+:mod:`shipid.workflow.capability` (behind ``shipid capability`` and ``shipid run``) runs and writes.
 
 ``[capability]`` keys of a pipeline TOML (paths relative to the TOML file):
 
@@ -39,21 +40,19 @@ dnv-l1, the utilisation at each Table 2-1 row tried.
 from __future__ import annotations
 
 import logging
-import sys
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
 
-from shipid.atomic import atomic_directory
-from shipid.errors import InputError, PipelineError
+from shipid.errors import InputError
 
-__all__ = ["run_pipeline", "run_capability", "KEYS"]
+__all__ = ["load_inputs", "build_study", "train_surrogate_on", "surrogate_inputs", "run_cleanly", "say", "KEYS"]
 
-from shipid.capability.options import KEYS, validate_options  # noqa: E402  (re-exported)
+from shipid.capability.options import KEYS  # noqa: E402  (re-exported)
 
 
-def _load_inputs(opts, base_dir):
+def load_inputs(opts, base_dir):
     """(layout, vessel, hull, warnings): the thruster file, the vessel file (particulars-only allowed), the
     hull quantities with their origins, checked against each other (see the module docstring)."""
     from dataclasses import replace
@@ -83,7 +82,7 @@ def _load_inputs(opts, base_dir):
     if hull.values.get("T") is not None:
         layout = replace(layout, draught=float(hull.values["T"]))    # the skeg rule's base line
     return layout, vessel, hull, warnings
-def _study(opts, method, layout, vessel, hull, waves_override=None, base_dir=None):
+def build_study(opts, method, layout, vessel, hull, waves_override=None, base_dir=None):
     from shipid.capability.failures import FailureStudy
     from shipid.environment.assemble import build_environment
     from shipid.environment.constants import DNV_DYNAMIC_FACTOR
@@ -119,7 +118,7 @@ def _study(opts, method, layout, vessel, hull, waves_override=None, base_dir=Non
                         failure_kinds=kinds)
 
 
-def _train(opts, layout, vessel, hull, scheduler):
+def train_surrogate_on(opts, layout, vessel, hull, scheduler):
     from shipid.capability.surrogate import train_surrogate
     from shipid.capability.sweep import run_study
 
@@ -127,17 +126,17 @@ def _train(opts, layout, vessel, hull, scheduler):
 
     frames = []
     for hs in opts.get("surrogate_hs", (0.0, 1.0, 2.0, 3.0, 4.0, 5.0, 6.0)):
-        st = _study({**opts, "failures": (), "currents": opts.get("surrogate_currents", (0.0, 0.25, 0.5, 0.75, 1.0, 1.25, 1.5)),
+        st = build_study({**opts, "failures": (), "currents": opts.get("surrogate_currents", (0.0, 0.25, 0.5, 0.75, 1.0, 1.25, 1.5)),
                      "step_deg": opts.get("surrogate_step_deg", 5.0)}, "cppp", layout, vessel, hull, waves_override=float(hs))
         st.details = False
         res = verify_result(st, run_study(st, scheduler=scheduler, progress=False), scheduler)   # power limits too
         frames.append(res.capability.assign(hs=float(hs)))
     model, metrics = train_surrogate(pd.concat(frames, ignore_index=True), v_max=st.v_max)
-    model.meta["study"] = _surrogate_inputs(st, hull)
+    model.meta["study"] = surrogate_inputs(st, hull)
     return model, metrics
 
 
-def _surrogate_inputs(study, hull) -> dict:
+def surrogate_inputs(study, hull) -> dict:
     """What the surrogate was trained on: the layout file's hash, hull values, load models, sea states."""
     import hashlib
     from dataclasses import fields
@@ -157,7 +156,7 @@ def _surrogate_inputs(study, hull) -> dict:
             **{f.name: plain(getattr(study, f.name)) for f in fields(study) if f.name in ("step_deg", "tol", "v_max")}}
 
 
-def _run_cleanly(study, scheduler, target, progress, out_dir, notes=()):
+def run_cleanly(study, scheduler, target, progress, out_dir, notes=()):
     """run_study and the checks after it, with the resume cache in target/.cases; on an error (not an
     interruption) the cache and any folders this call created are removed again, so a failed run
     writes nothing."""
@@ -180,71 +179,7 @@ def _run_cleanly(study, scheduler, target, progress, out_dir, notes=()):
 _log = logging.getLogger("shipid.capability")
 
 
-def _say(message: str) -> None:
+def say(message: str) -> None:
     """What a run tells its user, logged for the command line to print: notes and warnings at WARNING (so a
     library user sees them even without logging set up), the hull origins at INFO."""
     _log.log(logging.WARNING if message.startswith(("note:", "warning:")) else logging.INFO, message)
-
-
-def run_capability(opts: dict, base_dir, out_dir, progress=True, source=None, given=None) -> dict:
-    """Run the study described by ``opts`` (the ``[capability]`` keys) and write everything into ``out_dir``."""
-    from shipid.capability.failures import select_cases
-    from shipid.capability.outputs import write_tables
-    from shipid.report.capability import add_section, parity_figure, write_figures
-    from shipid.report.html import HtmlReport, save_figure
-
-    opts, notes = validate_options(opts, file=source, given=given)
-    for note in notes:
-        _say(f"note: {note}")
-    layout, vessel, hull, warnings = _load_inputs(opts, base_dir)
-    _say("hull quantities and where each came from:\n" + hull.origin_text())
-    for w in warnings:
-        _say(f"warning: {w}")
-    methods = opts.get("method", "cppp")
-    methods = [methods] if isinstance(methods, str) else list(methods)
-    out_dir = Path(out_dir)
-    scheduler = opts.get("scheduler") or None
-    summaries = {}
-    studies = [(m, _study(opts, m, layout, vessel, hull, base_dir=base_dir)) for m in methods]     # validate everything first
-    case_notes = select_cases(layout, opts.get("failures") or ())[1]
-    for note in case_notes:
-        _say(f"note: {note}")
-    for method, study in studies:
-        target = out_dir if len(methods) == 1 else out_dir / method
-        result = _run_cleanly(study, scheduler, target, progress, out_dir, case_notes)
-        result.summary["hull"] = hull.provenance()
-        result.summary["failures"] = list(study.failure_kinds)
-        if hull.conflicts or warnings:
-            result.summary["forced"] = warnings
-        if vessel is not None and not vessel.has_model:
-            result.summary["vessel_kind"] = "particulars only (no identified model)"
-        surrogate = None
-        if opts.get("surrogate") and method == "cppp":
-            model, surrogate = _train(opts, layout, vessel, hull, scheduler)
-            # metrics and the run's timing (train_seconds) go into summary.json, not into the saved model
-            result.summary["surrogate"] = {k: v for k, v in surrogate.items() if k != "parity"}
-        title = opts.get("title") or f"{study.label.get('vessel') or 'vessel'} — {method}"
-        with atomic_directory(target) as tmp:
-            write_tables(result, tmp)
-            figures = write_figures(result, tmp, title)
-            report = HtmlReport(f"DP capability: {title}")
-            add_section(report, result, surrogate=surrogate, figure_files=figures)
-            report.write(tmp / "report.html")
-            if surrogate is not None:
-                model.save(tmp / "surrogate.json")
-                save_figure(parity_figure(*surrogate["parity"]), tmp / "surrogate_parity")
-        if surrogate is not None and opts.get("vessel"):
-            vpath = Path(base_dir) / opts["vessel"]
-            stem = vpath.name[: -len(".vessel.json")] if vpath.name.endswith(".vessel.json") else vpath.stem
-            model.save(vpath.with_name(f"{stem}.surrogate.json"))
-            result.summary["surrogate_file"] = str(vpath.with_name(f"{stem}.surrogate.json"))
-        summaries[method] = {**result.summary, "out_dir": str(target)}
-    return summaries if len(methods) > 1 else summaries[methods[0]]
-
-
-def run_pipeline(config: dict, base_dir: Path, out_dir: Path, source=None) -> dict:
-    """Entry point for ``shipid run``: the ``[capability]`` section of a pipeline TOML."""
-    section = config.get("capability")
-    if not isinstance(section, dict):
-        raise PipelineError("no [capability] section", column="capability", expected="a [capability] table")
-    return run_capability(dict(section), base_dir, out_dir, progress=True, source=source)

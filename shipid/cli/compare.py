@@ -56,57 +56,6 @@ def register(sub):
     p.set_defaults(func=run)
 
 
-def compare_per_model(campaign, models: dict, fixed: dict, links: dict, **options):
-    """:func:`compare_models` with each model's own fixed values and links (name -> value in its units).
-
-    One comparison per model, merged: the splits depend only on the campaign, the hold-out and the seed,
-    so every model is validated on the same runs."""
-    from shipid.identify.crossval import compare_models
-
-    parts = [compare_models(campaign, {kind: model}, fixed=fixed.get(kind) or None, links=links.get(kind) or None,
-                            factories={kind: options["factories"][kind]},
-                            **{k: v for k, v in options.items() if k != "factories"})
-             for kind, model in models.items()]
-    merged = parts[0]
-    for part in parts[1:]:
-        if [sorted(s) for s in part.splits] != [sorted(s) for s in merged.splits]:  # pragma: no cover - a split is deterministic
-            raise RuntimeError("the models were validated on different splits")
-        for key, value in vars(part).items():
-            mine = getattr(merged, key, None)
-            if isinstance(value, dict) and isinstance(mine, dict) and mine is not value:
-                mine.update(value)       # per-model tables (fits, metrics, predictions, models)
-    return merged
-
-
-def metrics_of(comparison, fixed: dict) -> dict:
-    """The content of metrics.json (as the HTML report writes it) plus the --fix values per model."""
-    from shipid import __version__
-
-    campaign = comparison.campaign
-    metrics = comparison.to_json()
-    metrics["campaign"] = {"name": campaign.particulars.name, "source": campaign.source, "content_hash": campaign.content_hash}
-    metrics["shipid_version"] = __version__
-    metrics["estimators"] = {name: fit.settings["estimator"] for name, fit in comparison.full_fits.items()}
-    metrics["fixed"] = {kind: {n: {"value": v, "unit": comparison.models[kind].units()[n]} for n, v in values.items()}
-                        for kind, values in fixed.items() if values}
-    return metrics
-
-
-def write_metrics_only(comparison, out_dir, fixed: dict) -> Path:
-    """metrics.json, summary.csv and coefficients_MODEL.csv into ``out_dir`` (atomically); returns metrics.json."""
-    import pandas as pd
-
-    from shipid.atomic import atomic_directory, plain
-
-    out_dir = Path(out_dir)
-    with atomic_directory(out_dir) as tmp:
-        pd.DataFrame(comparison.summary_rows()).to_csv(tmp / "summary.csv", index=False, float_format="%.8g")
-        for name, fit in comparison.full_fits.items():
-            fit.coefficient_table().to_csv(tmp / f"coefficients_{name}.csv", index=False, float_format="%.10g")
-        (tmp / "metrics.json").write_text(json.dumps(plain(metrics_of(comparison, fixed)), indent=1, default=float) + "\n")
-    return out_dir / "metrics.json"
-
-
 _NUMBER = re.compile(r"(?<![A-Za-z0-9_.+-])[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?(?![A-Za-z0-9_.])")
 
 
@@ -125,6 +74,8 @@ def once_per_place(caught) -> None:
 def run(args) -> int:
     from shipid.data import read_campaign
     from shipid.identify.holdout import parse_holdout
+    from shipid.workflow.compare import compare_per_model, metrics_of, write_comparison_report, write_metrics_only
+    from shipid.workflow.fit import harmonic_analysis
 
     # every option is checked before the campaign is read and before any fit
     holdout = parse_holdout(args.holdout) if args.holdout else None
@@ -154,11 +105,7 @@ def run(args) -> int:
     if args.no_report:
         path = write_metrics_only(comparison, args.output, fixed)
     else:
-        from shipid.identify.harmonic import harmonic_derivatives, summarise_harmonic
-        from shipid.report.compare import write_comparison_report
-
-        harmonic = harmonic_derivatives(campaign)
-        path = write_comparison_report(comparison, args.output, harmonic, summarise_harmonic(harmonic))
+        path = write_comparison_report(comparison, args.output, *harmonic_analysis(campaign))
     if args.json:
         from shipid.atomic import plain
 

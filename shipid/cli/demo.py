@@ -35,10 +35,9 @@ def register(sub):
 
 def run(args) -> int:
     from shipid.data import read_campaign
-    from shipid.identify import fit_model
-    from shipid.identify.harmonic import harmonic_derivatives, summarise_harmonic
-    from shipid.identify.crossval import compare_models
-    from shipid.report.compare import write_comparison_report
+    from shipid.workflow.compare import compare_stage, write_comparison_report
+    from shipid.workflow.demo import write_index
+    from shipid.workflow.fit import export_stage, fit_stage, harmonic_analysis
 
     datasets, models_dir, out = Path(args.datasets), Path(args.models_dir), Path(args.output)
     present = [name for name in CAMPAIGNS if (datasets / name).is_dir()]
@@ -61,10 +60,10 @@ def run(args) -> int:
         print(campaign.describe())
         fits = {}
         for kind, (model, estimator) in _exported_models(name, campaign).items():
-            result = fits[kind] = fit_model(campaign, model, estimator)
+            result = fits[kind] = fit_stage(campaign, model, estimator)
             target = models_dir / f"{name}_{kind}.vessel.json"
             # an unchanged fit keeps the file as it is (its date too): a rerun leaves models/ clean
-            wrote = result.to_vessel().save_if_changed(target)
+            wrote = export_stage(result, target, keep_unchanged=True)[1]
             r2 = ", ".join(f"{d} {m['r2']:.4f}" for d, m in result.metrics.items())
             print(f"  fitted {kind:10s}: R² {r2}  -> {target}{'' if wrote else ' (unchanged)'}")
             auto = result.settings.get("auto_links")
@@ -72,9 +71,8 @@ def run(args) -> int:
                 print(f"    {', '.join(auto['links'])} linked to the u² terms by momentum theory (the campaign's rudder "
                       "runs are at one propeller loading): see the fit's warnings")
         models = _compared_models(name, campaign, fits)
-        comparison = compare_models(campaign, models, folds=5)
-        harmonic = harmonic_derivatives(campaign)
-        path = write_comparison_report(comparison, out / name, harmonic, summarise_harmonic(harmonic))
+        comparison = compare_stage(campaign, models, folds=5)
+        path = write_comparison_report(comparison, out / name, *harmonic_analysis(campaign))
         for kind in models:
             r2 = ", ".join(f"{d} {m['r2']:.4f}" for d, m in comparison.heldout_metrics[kind].items())
             print(f"  held-out ({comparison.scheme}) {kind:10s}: R² {r2}")
@@ -91,7 +89,7 @@ def run(args) -> int:
             run_pipeline(ns)
     print()
     all_reports = reports + sorted(p for p in out.rglob("report.html") if p not in reports)
-    index = _write_index(out, all_reports)
+    index = write_index(out, all_reports)
     for path in all_reports:
         print(f"report: {path.resolve()}")
     print(f"index of the reports: {index.resolve()}")
@@ -122,17 +120,3 @@ def _compared_models(name: str, campaign, fits: dict) -> dict:
     if name in LOW_SPEED_CAMPAIGNS:
         models["lagrangian_matched"] = model_for_campaign("lagrangian", campaign)
     return models
-
-
-def _write_index(out: Path, reports: list) -> Path:
-    """out/index.html: one page linking every report of the demo."""
-    from shipid.report.html import HtmlReport
-
-    page = HtmlReport("shipid demo — reports")
-    page.text("The whole loop on the bundled campaigns: identification (the ships: both models; the semi-submersible "
-              "rig: its low-speed lagrangian model against the default low-speed drag; compared on held-out runs), "
-              "the DP capability of the identified container ship, and its time-domain DP simulation "
-              "(3 h of station keeping, decay tests, a heading sweep), and the AHP-K mooring study of the identified rig.")
-    items = "".join(f'<li><a href="{p.relative_to(out).as_posix()}">{p.parent.relative_to(out).as_posix()}</a></li>' for p in reports)
-    page.raw(f"<ul>{items}</ul>")
-    return page.write(out / "index.html")

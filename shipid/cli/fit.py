@@ -46,7 +46,7 @@ def fit_from_args(args, campaign=None):
 def fit_and_fixed(args, campaign=None):
     """(FitResult, the --fix values applied: name -> value in the model's units)."""
     from shipid.data import read_campaign
-    from shipid.identify import fit_model
+    from shipid.workflow.fit import fit_stage
 
     fixes, links = parse_fix_items(args.fix), parse_link_items(args.link)     # syntax before any reading
     campaign = read_campaign(args.campaign) if campaign is None else campaign
@@ -57,7 +57,7 @@ def fit_and_fixed(args, campaign=None):
     fixed = resolve_assignments(fixes, models, campaign.particulars, "--fix")[args.model]
     linked = resolve_assignments(links, models, campaign.particulars, "--link")[args.model]
     estimator = estimator_factory(args, args.model)()
-    return fit_model(campaign, model, estimator, fixed=fixed, links=linked, **fit_options(args)), fixed
+    return fit_stage(campaign, model, estimator, fixed=fixed, links=linked, **fit_options(args)), fixed
 
 
 def run(args) -> int:

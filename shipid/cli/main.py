@@ -13,7 +13,7 @@ EXIT_USAGE = 2
 
 _COMMANDS = ("shipid.cli.fit", "shipid.cli.predict", "shipid.cli.compare", "shipid.cli.run", "shipid.cli.demo",
              "shipid.cli.vessel", "shipid.cli.show", "shipid.cli.check")
-_OPTIONAL_COMMANDS = ("shipid.capability.cli", "shipid.cli.manoeuvre", "shipid.dp.cli", "shipid.mooring.cli")
+_OPTIONAL_COMMANDS = ("shipid.cli.capability", "shipid.cli.manoeuvre", "shipid.cli.dp", "shipid.cli.mooring")
 
 
 class _Parser(argparse.ArgumentParser):

@@ -32,7 +32,6 @@ examples:
   shipid manoeuvre models/container_son_nomoto_lagrangian.vessel.json --replay datasets/container_free_running -o out/replay
 """
 
-DT = 0.1
 MAX_RUDDER_DEG = 45.0
 
 
@@ -106,42 +105,28 @@ def run(args) -> int:
     vessel.require_model("shipid manoeuvre (a simulation with the identified model)")
     if args.replay is not None:
         return _replay(args, vessel, out)
-    from shipid.simulate import ManoeuvreSimulator, imo_criteria
-    from shipid.simulate.manoeuvres import envelope_warnings
+    from shipid.workflow.manoeuvre import simulate_manoeuvre, write_manoeuvre
 
-    sim = ManoeuvreSimulator(vessel, DT, U=speed)
-    if zigzag is not None:
-        result = sim.zigzag(speed, zigzag[0], zigzag[1], side, duration, rate)
-        label = f"zigzag {zigzag[0]:g}/{zigzag[1]:g}, {side} first"
-    else:
-        result = sim.turning_circle(speed, turn, side, duration, rate)
-        label = f"turning circle {turn:g}° to {side}"
-    checks = imo_criteria(vessel.particulars, result)
-    warnings = envelope_warnings(vessel, result)
-    if result.settings["diverged"]:
-        warnings.insert(0, f"the simulation left all bounds at t = {result.t[-1]:.1f} s (the model is far outside its "
-                           "envelope): the metrics cover the part before")
-    document = _document(args, vessel, label, result.kind)
+    run = simulate_manoeuvre(vessel, speed, zigzag, turn, side, duration, rate)
+    result, checks, warnings = run.result, run.checks, run.warnings
+    document = _document(args, vessel, run.label, result.kind)
     document.update(settings=result.settings, propulsion=result.settings["propulsion"], metrics=result.metrics, imo=checks,
                     warnings=warnings)
-    from shipid.report.manoeuvres import write_manoeuvre_outputs
-
-    report = write_manoeuvre_outputs(out, result, checks, vessel.particulars, _jsonable(document), warnings)
-    _print_summary(label, result, checks, warnings, report)
+    report = write_manoeuvre(out, run, vessel.particulars, _jsonable(document))
+    _print_summary(run.label, result, checks, warnings, report)
     return 0
 
 
 def _replay(args, vessel, out: Path) -> int:
     from shipid.data import read_campaign
-    from shipid.report.manoeuvres import write_replay_outputs
-    from shipid.simulate import replay
+    from shipid.workflow.manoeuvre import replay_stage, write_replay
 
     campaign = read_campaign(args.replay)
-    result = replay(vessel, campaign)
+    result = replay_stage(vessel, campaign)
     document = _document(args, vessel, "replay of free-running trials", "replay")
     document.update(campaign={"source": campaign.source, "content_hash": campaign.content_hash},
                     settings=result.settings, summary=result.summary, runs=result.errors)
-    report = write_replay_outputs(out, result, vessel.particulars, _jsonable(document))
+    report = write_replay(out, result, vessel.particulars, _jsonable(document))
     s = result.summary
     print(f"replayed {s['runs']} free-running run(s) of {args.replay}: mean RMS position error "
           f"{s['mean_rms_position_error_m']:.3g} m (max {s['max_position_error_m']:.3g} m), mean RMS heading error "

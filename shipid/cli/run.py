@@ -20,7 +20,7 @@ def register(sub):
     p.set_defaults(func=run)
 
 
-_RUNNERS = {"capability": "shipid.capability.pipeline", "dp": "shipid.dp.pipeline", "mooring": "shipid.mooring.pipeline"}
+_RUNNERS = {"capability": "shipid.workflow.capability", "dp": "shipid.workflow.dp", "mooring": "shipid.workflow.mooring"}
 
 
 def study_runners() -> dict:

@@ -7,7 +7,7 @@ with forbidden zones, thruster failures and interaction losses, on the shared ti
 - :mod:`shipid.dp.loop` — the closed loop compiled into one step.
 - :mod:`shipid.dp.simulator` — a vessel + layout, runs of scenarios with streaming statistics.
 - :mod:`shipid.dp.studies` — decay tests, heading sweep with drift-off detection.
-- :mod:`shipid.dp.pipeline`, :mod:`shipid.dp.cli` — ``shipid dp-sim`` and the ``[dp]`` pipeline section.
+- :mod:`shipid.dp.pipeline` — simulator and scenario from the ``[dp]`` options (run by :mod:`shipid.workflow.dp`).
 
 This package never imports the manoeuvres (:mod:`shipid.simulate.manoeuvres`) or the other pipelines.
 """

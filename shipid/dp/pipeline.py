@@ -1,6 +1,6 @@
-"""A DP simulation study from plain options: shared by ``shipid dp-sim`` and ``shipid run`` ([dp]).
-
-Writes into the output folder (atomically: a failed run leaves nothing):
+"""The simulator and the scenario of a DP study from its validated options ([dp] keys), for
+:mod:`shipid.workflow.dp` (behind ``shipid dp-sim`` and ``shipid run``), which writes into the output folder
+(atomically: a failed run leaves nothing):
 
 - ``stats.json`` — the station-keeping statistics (``mean_R``, ``sigma_R``, ``max_R``, ``sigma_psi_deg``,
   ``drift_off``, ``mean_utilisation``, ``fuel_kg``, …), decay-test and sweep results, gains, settings,
@@ -12,16 +12,11 @@ Writes into the output folder (atomically: a failed run leaves nothing):
 """
 from __future__ import annotations
 
-import json
-import sys
 from pathlib import Path
 
+from shipid.errors import PipelineError
 
-from shipid.atomic import atomic_directory, plain as _plain
-from shipid.dp.options import validate_dp_options
-from shipid.errors import InputError, PipelineError
-
-__all__ = ["run_dp", "run_pipeline", "scenario_from_options", "simulator_from_options"]
+__all__ = ["scenario_from_options", "simulator_from_options"]
 
 
 def simulator_from_options(opts: dict, base_dir):
@@ -63,65 +58,3 @@ def scenario_from_options(opts: dict, thruster_names=None):
                       failures=tuple(failures), position_noise=opts["position_noise"],
                       heading_noise_deg=opts["heading_noise"], noise_time=opts["noise_time"],
                       position_jitter=opts["position_jitter"])
-
-
-def _progress(total, desc, enabled):
-    if not enabled or not sys.stderr.isatty():
-        return None
-    from tqdm import tqdm
-
-    return tqdm(total=total, desc=desc, file=sys.stderr, leave=False, unit="step", unit_scale=True)
-
-
-def run_dp(opts: dict, base_dir, out_dir, progress: bool = True, source=None) -> dict:
-    """Run the study of ``opts`` ([dp] keys) and write everything into ``out_dir``; returns the summary."""
-    from dataclasses import replace
-
-    from shipid.dp.studies import decay_test, heading_sweep
-    from shipid.report.dp import write_dp_outputs
-
-    opts = validate_dp_options(opts, file=source)
-    sim = simulator_from_options(opts, base_dir)
-    scenario = scenario_from_options(opts, sim.thrusters.names)
-    out_dir = Path(out_dir)
-    summary = {"settings": None}
-    with atomic_directory(out_dir) as tmp:
-        run = None
-        if opts["station_keeping"]:
-            n = int(round(scenario.duration / sim.options.dt))
-            bar = _progress(n, "dp-sim", progress)
-            try:
-                run = sim.run(scenario, h5_path=tmp / "timeseries.h5", progress=bar)
-            finally:
-                if bar is not None:
-                    bar.close()
-            summary.update(run.stats)
-            summary["settings"] = run.settings
-            summary["timing"] = run.timing
-        decays = [decay_test(sim, dof) for dof in opts["decay"]]
-        if decays:
-            summary["decay"] = {d.dof: d.to_dict() for d in decays}
-        sweep = None
-        if opts["sweep"]:
-            base = replace(scenario, duration=opts["sweep_duration"], failures=scenario.failures)
-            sweep = heading_sweep(sim, base, opts["sweep"])
-            summary["sweep"] = {"headings_deg": list(map(float, sweep.headings_deg)), "stats": sweep.stats,
-                                "drift_off_heading_deg": sweep.drift_off_heading_deg, "timing": sweep.timing}
-        summary.setdefault("gains", sim.gains.to_dict())
-        summary["notes"] = sim.notes
-        from shipid import __version__
-
-        summary["shipid_version"] = __version__
-        write_dp_outputs(tmp, summary, run, decays, sweep, sim, opts.get("title") or f"{sim.vessel.name} — DP simulation")
-        (tmp / "stats.json").write_text(json.dumps(_plain(summary), indent=1, allow_nan=False) + "\n", encoding="utf-8")
-    return summary
-
-def run_pipeline(config: dict, base_dir: Path, out_dir: Path, source=None) -> dict:
-    """Entry point for ``shipid run``: the ``[dp]`` section of a pipeline TOML."""
-    section = config.get("dp")
-    if not isinstance(section, dict):
-        raise PipelineError("no [dp] section", column="dp", expected="a [dp] table")
-    try:
-        return run_dp(dict(section), base_dir, out_dir, progress=True, source=source)
-    except InputError:
-        raise

@@ -1,7 +1,8 @@
-"""The AHP-K study from its scenario file: shared by ``shipid mooring`` and ``shipid run`` ([mooring]).
+"""The AHP-K study from its scenario file: the rig, lines, weather and loop (:class:`Study`) and Table 3
+from a mode's log, for :mod:`shipid.workflow.mooring` (behind ``shipid mooring`` and ``shipid run``).
 
-Runs every mode over the same weather sequence, logs at 1 Hz (as the paper's loggers), and writes into
-the output folder (atomically: a failed run leaves nothing):
+Every mode runs over the same weather sequence, logged at 1 Hz (as the paper's loggers); the workflow writes
+into the output folder (atomically: a failed run leaves nothing):
 
 - ``table3.csv`` — rows ``active``, ``ahpk``, ``dp`` (column ``mode``) with ``mdo_t``, ``cost_usd``,
   ``co2_t``, ``nox_kg``, ``max_offset_m``, ``thruster_active_s``, ``holds_until_wind_mps``,
@@ -13,17 +14,15 @@ the output folder (atomically: a failed run leaves nothing):
 """
 from __future__ import annotations
 
-import json
 import time
 from pathlib import Path
 
 import numpy as np
 
-from shipid.atomic import atomic_directory, plain
 from shipid.errors import PipelineError
 from shipid.mooring.scenario import validate_scenario
 
-__all__ = ["run_mooring", "run_pipeline", "PAPER_TABLE3", "build_study", "table3_row"]
+__all__ = ["PAPER_TABLE3", "COLUMNS", "Study", "build_study", "table3_row"]
 
 #: Table 3 of Major et al. (AHP-K paper): their simulation of the same study
 PAPER_TABLE3 = {
@@ -155,65 +154,3 @@ def table3_row(study: Study, log, exclude_transitions: bool = False) -> tuple[di
         held = held and ok
     row["holds_until_wind_mps"], row["holds_until_hs_m"] = last_wind, last_hs
     return row, cases
-
-
-def run_mooring(opts: dict, base_dir, out_dir, progress: bool = True, source=None) -> dict:
-    """Run the study of ``opts`` ([mooring] keys) and write everything into ``out_dir``."""
-    import sys
-
-    import pandas as pd
-
-    from shipid import __version__
-    from shipid.report.mooring import write_mooring_outputs
-
-    t_build = time.perf_counter()
-    study = build_study(opts, base_dir, source)
-    build_s = time.perf_counter() - t_build
-    out_dir = Path(out_dir)
-    summary = {"shipid_version": __version__, "modes": {}, "build_s": build_s}
-    logs, rows, rows_ex = {}, [], []
-    with atomic_directory(out_dir) as tmp:
-        for mode in study.opts["modes"]:
-            bar = None
-            if progress and sys.stderr.isatty():
-                from tqdm import tqdm
-
-                bar = tqdm(total=int(round(study.weather.duration / study.options.dt)), desc=f"mooring {mode}",
-                           file=sys.stderr, leave=False, unit="step", unit_scale=True)
-            try:
-                log, timing = study.run(mode, tmp / f"timeseries_{mode}.h5", bar)
-            finally:
-                if bar is not None:
-                    bar.close()
-            logs[mode] = log
-            row, cases = table3_row(study, log)
-            row_ex, _ = table3_row(study, log, exclude_transitions=True)
-            rows.append({"mode": mode, **{k: row[k] for k in COLUMNS}})
-            rows_ex.append({"mode": mode, **{k: row_ex[k] for k in COLUMNS}})
-            summary["modes"][mode] = {"table3": row, "table3_excluding_transitions": row_ex, "cases": cases,
-                                      "timing": timing}
-        table = pd.DataFrame(rows)
-        table.to_csv(tmp / "table3.csv", index=False, float_format="%.6g")
-        pd.DataFrame(rows_ex).to_csv(tmp / "table3_excluding_transitions.csv", index=False, float_format="%.6g")
-        paper = pd.DataFrame([{"mode": m, **PAPER_TABLE3[m]} for m in study.opts["modes"]])
-        paper.to_csv(tmp / "table3_paper.csv", index=False, float_format="%.6g")
-        total_sim = sum(v["timing"]["simulated_s"] for v in summary["modes"].values())
-        total_wall = sum(v["timing"]["wall_s"] for v in summary["modes"].values())
-        summary["timing"] = {"simulated_s": total_sim, "wall_s": total_wall,
-                             "real_time_factor": total_sim / total_wall if total_wall > 0 else None,
-                             "n_instructions": study.loop.system.n_instructions}
-        summary["settings"] = {"scenario": study.opts, "layout": study.layout.to_dict(),
-                               "winch_gains": study.loop.winch_gains.to_dict(), "dp_gains": study.loop.dp_gains.to_dict(),
-                               "cost_model": study.cost.to_dict(), "rig": str(study.rig_path),
-                               "weather_duration_s": study.weather.duration}
-        write_mooring_outputs(tmp, study, logs, table, paper, summary)
-        (tmp / "summary.json").write_text(json.dumps(plain(summary), indent=1, allow_nan=False) + "\n", encoding="utf-8")
-    return summary
-
-
-def run_pipeline(config: dict, base_dir: Path, out_dir: Path, source=None) -> dict:
-    """Entry point for ``shipid run``: the ``[mooring]`` section of a pipeline TOML."""
-    section = config.get("mooring")
-    if not isinstance(section, dict):
-        raise PipelineError("no [mooring] section", column="mooring", expected="a [mooring] table")
-    return run_mooring(dict(section), base_dir, out_dir, progress=True, source=source)

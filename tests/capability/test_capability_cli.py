@@ -4,7 +4,7 @@ import argparse
 import pandas as pd
 import pytest
 
-from shipid.capability import cli
+from shipid.cli import capability as cli
 from shipid.capability.outputs import read_table
 from shipid.errors import InputError, ThrusterFileError
 

@@ -8,7 +8,7 @@ import pytest
 
 from shipid.capability import dnv_l1
 from shipid.capability.outputs import read_table, unit_of
-from shipid.capability.pipeline import run_capability
+from shipid.workflow.capability import run_capability
 from shipid.capability.surrogate import train_surrogate
 from shipid.cli.main import main
 

@@ -5,7 +5,7 @@ import pytest
 
 from shipid.capability.failures import parse_failures, select_cases
 from shipid.capability.outputs import read_table
-from shipid.capability.pipeline import run_pipeline
+from shipid.workflow.capability import run_pipeline
 from shipid.cli.main import main
 from shipid.errors import InputError, PipelineError
 from shipid.thrusters import parse_thrusters

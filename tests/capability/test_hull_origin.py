@@ -86,7 +86,7 @@ def test_copied_vessel_file_with_new_dimensions_is_not_silent(tmp_path, capsys):
 
 
 def test_pipeline_key_force_and_summary(tmp_path):
-    from shipid.capability.pipeline import run_capability
+    from shipid.workflow.capability import run_capability
 
     shutil.copy(MARINER, tmp_path / "m.vessel.json")
     opts = {"vessel": "m.vessel.json", "thrusters": str(CONTAINER_THRUSTERS), "method": "dnv-l1", "step_deg": 90.0}

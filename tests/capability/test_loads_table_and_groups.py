@@ -5,7 +5,7 @@ import numpy as np
 import pandas as pd
 
 from shipid.capability.outputs import read_table
-from shipid.capability.pipeline import run_capability
+from shipid.workflow.capability import run_capability
 from shipid.thrusters import parse_thrusters
 from shipid.thrusters.cases import failure_cases
 

@@ -115,7 +115,7 @@ def test_abkowitz_vessel_is_refused_with_a_pointer_to_dnv(fitted_container_vesse
 
 
 def test_cli_refuses_abkowitz_and_writes_nothing(tmp_path, fitted_container_vessels):
-    from shipid.capability.pipeline import run_capability
+    from shipid.workflow.capability import run_capability
 
     ABKOWITZ = fitted_container_vessels["abkowitz"]
     out = tmp_path / "out"

@@ -12,15 +12,15 @@ def _fake(error):
     real = importlib.import_module
 
     def fake(name, *args):
-        if name == "shipid.dp.pipeline":
+        if name == "shipid.workflow.dp":
             raise error
         return real(name, *args)
     return fake
 
 
 def test_absent_pipeline_is_left_out(monkeypatch):
-    monkeypatch.setattr(importlib, "import_module", _fake(ModuleNotFoundError("no", name="shipid.dp")))
-    assert import_optional("shipid.dp.pipeline") is None
+    monkeypatch.setattr(importlib, "import_module", _fake(ModuleNotFoundError("no", name="shipid.workflow.dp")))
+    assert import_optional("shipid.workflow.dp") is None
     runners = run_cli.study_runners()
     assert "dp" not in runners and "capability" in runners
 
@@ -39,7 +39,7 @@ def test_broken_command_module_is_raised(monkeypatch):
     real = importlib.import_module
 
     def fake(name, *args):
-        if name == "shipid.mooring.cli":
+        if name == "shipid.cli.mooring":
             raise ImportError("cannot import name 'winch' from 'shipid.mooring.winches'")
         return real(name, *args)
 

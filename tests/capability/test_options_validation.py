@@ -2,7 +2,7 @@
 import pytest
 
 from shipid.capability.options import validate_options
-from shipid.capability.pipeline import run_pipeline
+from shipid.workflow.capability import run_pipeline
 from shipid.errors import InputError, PipelineError
 
 from conftest import CONTAINER_THRUSTERS

@@ -100,7 +100,7 @@ def test_cppp_with_model_current_is_refused(tmp_path, capsys):
     assert main(["capability", str(path), "--thrusters", str(CONTAINER_THRUSTERS), "--method", "cppp", "-o", str(out)]) == 2
     err = capsys.readouterr().err
     assert "particulars only" in err and "current_model = 'model'" in err and not out.exists()
-    from shipid.capability.pipeline import run_capability
+    from shipid.workflow.capability import run_capability
 
     with pytest.raises(NoModelError):
         run_capability({"vessel": str(path), "thrusters": str(CONTAINER_THRUSTERS), "current_model": "model"},

@@ -5,7 +5,7 @@ import copy
 import numpy as np
 import pytest
 
-from shipid.capability.pipeline import run_capability
+from shipid.workflow.capability import run_capability
 from shipid.capability.power_check import power_can_bind
 from shipid.errors import ThrusterFileError
 from shipid.thrusters import load_thrusters, parse_thrusters
@@ -163,7 +163,7 @@ def _reference_limit(layout, study, theta, current, v_hi, tol=0.005):
 
 def test_cppp_power_limit_against_a_bisection(tmp_path):
     from shipid.capability.options import validate_options
-    from shipid.capability.pipeline import _load_inputs, _study
+    from shipid.capability.pipeline import build_study as _study, load_inputs as _load_inputs
 
     path = _powered(tmp_path)
     summary = run_capability(_opts(path), tmp_path, tmp_path / "out", progress=False)

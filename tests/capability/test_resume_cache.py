@@ -4,7 +4,7 @@ import shutil
 
 
 from shipid.capability.outputs import read_table
-from shipid.capability.pipeline import run_capability
+from shipid.workflow.capability import run_capability
 
 from conftest import CONTAINER_THRUSTERS
 

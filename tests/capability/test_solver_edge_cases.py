@@ -4,7 +4,7 @@ import math
 import numpy as np
 import pytest
 
-from shipid.capability.pipeline import run_capability
+from shipid.workflow.capability import run_capability
 from shipid.errors import ThrusterFileError
 from shipid.thrusters.attainable import AttainableSet
 from shipid.thrusters.regions import azimuth_shape, propeller_shape, tunnel_shape

@@ -5,7 +5,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from shipid.capability.pipeline import run_capability
+from shipid.workflow.capability import run_capability
 from shipid.capability.surrogate import Surrogate, train_surrogate
 from shipid.errors import InputError
 

@@ -65,7 +65,7 @@ def test_skeg_rule_uses_the_vessels_draught():
 
 def test_pipeline_sets_the_draught_from_the_vessel(tmp_path):
     from shipid.capability.options import validate_options
-    from shipid.capability.pipeline import _load_inputs
+    from shipid.capability.pipeline import load_inputs as _load_inputs
 
     data = json.loads(CONTAINER.read_text())
     vessel = tmp_path / "v.vessel.json"

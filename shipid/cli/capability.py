@@ -4,7 +4,6 @@ from __future__ import annotations
 import argparse
 import json
 import sys
-import time
 from pathlib import Path
 
 from shipid.errors import InputError
@@ -67,18 +66,14 @@ def register(subparsers) -> argparse.ArgumentParser:
 
 def run(args) -> int:
     if args.surrogate:
-        from shipid.capability.surrogate import Surrogate
+        from shipid.workflow.capability import query_surrogate
 
         if not args.query:
             raise InputError("--surrogate needs --query HS,CURRENT,DIR", column="query", expected="e.g. --query 2.0,0.5,45")
         q = _floats(args.query, "query")
         if len(q) != 3:
             raise InputError("--query takes three numbers", column="query", expected="HS,CURRENT,DIR")
-        model = Surrogate.load(args.surrogate)
-        t0 = time.perf_counter()
-        answer = model.answer(*q)           # capped at the training range, flagged in the output
-        answer["seconds"] = time.perf_counter() - t0
-        print(json.dumps(answer))
+        print(json.dumps(query_surrogate(args.surrogate, *q)))      # capped at the training range, flagged in the output
         return 0
     if not args.output:
         raise InputError("no output folder", column="output", expected="-o OUT")
@@ -94,7 +89,7 @@ def run(args) -> int:
                             ("surrogate", args.train_surrogate or None)) if v is not None}
     if args.current is not None and not opts["currents"]:
         raise InputError(f"--current needs at least one speed, got '{args.current}'", column="current", expected="e.g. 0,0.5,1.0")
-    from shipid.capability.pipeline import run_capability
+    from shipid.workflow.capability import run_capability
 
     summary = run_capability(opts, Path.cwd(), Path(args.output), progress=sys.stderr.isatty(), given=given)
     out = Path(args.output)

@@ -34,7 +34,7 @@ def register(subparsers) -> argparse.ArgumentParser:
 
 
 def run(args) -> int:
-    from shipid.mooring.pipeline import run_mooring
+    from shipid.workflow.mooring import run_mooring
     from shipid.validation import load_toml as load_pipeline
 
     if not args.output:

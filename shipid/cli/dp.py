@@ -72,7 +72,7 @@ def register(subparsers) -> argparse.ArgumentParser:
 
 
 def run(args) -> int:
-    from shipid.dp.pipeline import run_dp
+    from shipid.workflow.dp import run_dp
 
     if not args.output:
         raise InputError("no output folder", column="output", expected="-o OUT")
