@@ -7,6 +7,8 @@ the paper's drift), intact + every single failure + every redundancy group, on o
 layout the table gives
 
 - ``limits``: the path solver (barrier + branch and bound) over the whole workload, and µs per limit;
+- ``kernel``: of that, the compiled barrier kernel's µs per barrier row (headings × currents × nodes of
+  the branch and bound, plus the V = 0 checks) and its Newton steps per row (issue 9's per-row speed);
 - ``sweep``: the same with the allocation and load tables at every limit (what ``shipid capability``
   computes before writing files);
 - ``brute``: the paper's search (1-knot steps, one LP per piece combination until one holds, scipy HiGHS)
@@ -27,23 +29,49 @@ from shipid.capability.loads import build_environment
 from shipid.capability.oracle import incremental_limit
 from shipid.capability.sweep import CapabilityStudy, run_study
 from shipid.environment.hull import resolve_hull
-from shipid.thrusters import load_thrusters
+from shipid.thrusters import load_thrusters, path_kernel
 from shipid.thrusters.cases import Case, case_shapes, failure_cases
 
 ROOT = Path(__file__).resolve().parents[1]
 LAYOUTS = [ROOT / "pipelines" / "container_thrusters.toml"] + sorted((ROOT / "tests" / "capability" / "data").glob("l*.toml"))
 
 
+class _KernelCount:
+    """Wraps the kernel's entry: rows, seconds and Newton steps over the calls made while active."""
+
+    def __init__(self):
+        self.rows, self.seconds, self.steps = 0, 0.0, 0
+
+    def __enter__(self):
+        self._orig = path_kernel.barrier_rows
+
+        def counted(A, *args, **kw):
+            t0 = time.perf_counter()
+            out = self._orig(A, *args, **kw)
+            self.seconds += time.perf_counter() - t0
+            self.rows += A.shape[0]
+            self.steps += int(path_kernel.last_steps.sum())
+            return out
+
+        path_kernel.barrier_rows = counted
+        return self
+
+    def __exit__(self, *exc):
+        path_kernel.barrier_rows = self._orig
+
+
 def _limits(layout, env, theta, currents, cases):
     paths = [env.path(theta, vc) for vc in currents]
     c, w, d = (np.concatenate([p[i] for p in paths]) for i in range(3))
-    t0 = time.perf_counter()
     n = 0
-    for case in cases:
-        shapes = case_shapes(layout, case, "cppp", 128)
-        _, lim = exits.polynomial_limits(shapes, c, w, d, 60.0)
-        n += lim.v.size
-    return time.perf_counter() - t0, n
+    with _KernelCount() as kc:
+        t0 = time.perf_counter()
+        for case in cases:
+            shapes = case_shapes(layout, case, "cppp", 128)
+            _, lim = exits.polynomial_limits(shapes, c, w, d, 60.0)
+            n += lim.v.size
+        t = time.perf_counter() - t0
+    return t, n, kc
 
 
 def _brute(layout, env, n_headings=6):
@@ -81,7 +109,7 @@ def main():
     theta = np.radians(np.arange(0.0, 360.0, 1.0))
     currents = (0.0, 0.5, 1.0)
     print(f"{'layout':34s} {'thr':>3s} {'az':>3s} {'combos':>6s} {'cases':>5s} {'limits s':>8s} {'us/limit':>8s} "
-          f"{'sweep s':>7s} {'brute s/limit':>13s} {'brute/ours':>10s} {'H-form s':>8s} {'maxrss MB':>9s}")
+          f"{'kern us/row':>11s} {'steps/row':>9s} {'sweep s':>7s} {'brute s/limit':>13s} {'brute/ours':>10s} {'H-form s':>8s} {'maxrss MB':>9s}")
     for path in LAYOUTS:
         layout = load_thrusters(path)
         hull = resolve_hull(None, layout.hull)
@@ -91,7 +119,7 @@ def main():
         n_az = sum(1 for t in layout.thrusters if t.kind == "azimuth")
         combos = int(np.prod([len(s.pieces) for s in shapes]))
         exits.polynomial_limits(shapes, *env.path(theta[:4], 0.5), 60.0)          # compile / load the kernel
-        t_lim, n = _limits(layout, env, theta, currents, cases)
+        t_lim, n, kc = _limits(layout, env, theta, currents, cases)
         study = CapabilityStudy(layout, env, "cppp", currents, 1.0, True, 0.01, 60.0, float(hull.get("L")), True)
         t0 = time.perf_counter()
         run_study(study, progress=False)
@@ -100,7 +128,7 @@ def main():
         hform = _hform(layout, env, theta, currents, cases)
         rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
         print(f"{path.name:34s} {len(layout.thrusters):3d} {n_az:3d} {combos:6d} {len(cases):5d} {t_lim:8.2f} "
-              f"{1e6 * t_lim / n:8.0f} {t_sweep:7.2f} {brute:13.3f} {brute / (t_lim / n):9.0f}x "
+              f"{1e6 * t_lim / n:8.0f} {1e6 * kc.seconds / max(kc.rows, 1):11.1f} {kc.steps / max(kc.rows, 1):9.1f} {t_sweep:7.2f} {brute:13.3f} {brute / (t_lim / n):9.0f}x "
               f"{'—' if hform is None else f'{hform:.1f}':>8s} {rss:9.0f}", flush=True)
     print("brute/ours: per limit, the brute force at 1-knot (0.51 m/s) resolution, ours exact to 0.01 m/s; "
           "H-form '—': not attempted (more than 16 piece combinations) or over its budget")

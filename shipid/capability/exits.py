@@ -27,6 +27,11 @@ __all__ = ["CaseLimits", "polynomial_limits", "general_limits", "holds", "gauge"
 
 DOF_NAMES = ("surge", "sway", "yaw")
 _XBOX = 1.25         # the search stops at x = 1 (v_max); the barrier's box is a little wider
+# CPPP limits are V = v_max √x: a duality gap g on x moves V by at most v_max g / (2√x), so V to _V_TOL
+# m/s needs g = (2 _V_TOL / v_max) √x only, ~9× looser than GAP at 20 m/s with v_max = 60 m/s (the
+# kernel's last barrier stage stops at the t that gives it).
+# Half the 0.01 m/s the limits are quoted to; GAP still applies below ~1 m/s.
+_V_TOL = 0.0025
 
 
 @dataclass
@@ -82,8 +87,8 @@ def holds(tab, tau, beta=None) -> np.ndarray:
 
 
 def _bracket(v, v_max):
-    """V error of the barrier's duality gap: ds = GAP·v_max² with s = V²."""
-    return np.where(v > 0, np.minimum(GAP * v_max ** 2 / (2.0 * np.maximum(v, 1e-9)), v_max), 0.0)
+    """V error (m/s) of the barrier's duality gap: ds = max(GAP·v_max², 2 _V_TOL √s) with s = V²."""
+    return np.where(v > 0, np.minimum(np.maximum(GAP * v_max ** 2 / (2.0 * np.maximum(v, 1e-9)), _V_TOL), v_max), 0.0)
 
 
 def polynomial_limits(shapes, c, w, d, v_max, length=None) -> tuple:
@@ -96,14 +101,14 @@ def polynomial_limits(shapes, c, w, d, v_max, length=None) -> tuple:
     path = PolyPath(cc, ww, dd, np.ones((m, t)))
 
     start = holds(tab, -np.asarray(c))
-    sol = solve_paths(tab, path, m, _XBOX)
+    sol = solve_paths(tab, path, m, _XBOX, gap_root=2.0 * _V_TOL / v_max)
     x = np.clip(np.nan_to_num(sol.x, nan=0.0), 0.0, 1.0)
     v = np.where(start, np.sqrt(x) * v_max, -1.0)
     v_up = v + _bracket(v, v_max)
     if tab.any_soft:
-        sol_o = solve_paths(tab, path, m, _XBOX, outer=True)
+        sol_o = solve_paths(tab, path, m, _XBOX, outer=True, gap_root=2.0 * _V_TOL / v_max)
         xo = np.clip(np.nan_to_num(sol_o.x, nan=0.0), 0.0, 1.0)
-        v_up = np.maximum(v_up, np.where(start, np.sqrt(xo) * v_max, -1.0))
+        v_up = np.maximum(v_up, np.where(start, np.sqrt(xo) * v_max, -1.0) + _bracket(np.sqrt(xo) * v_max, v_max))
     return tab, CaseLimits(v, np.minimum(v_up, v_max), sol.forces, sol.normal, sol.nodes, sol.levels)
 
 

@@ -1,9 +1,13 @@
 """The barrier Newton iteration of :mod:`.path_limit`, row by row, compiled with numba.
 
-Same algorithm and tolerances as the numpy version in :mod:`.path_limit` (which stays as the fallback
-without numba and as its reference in the tests): phase I with x held back, then stages of the barrier
-parameter, fraction-to-the-boundary steps, a residual line search for curved paths, a checkpoint of the
-last iterate that met the equality.  A row here is a handful of 2×2 and one 3×3 system per step, so the
+Same algorithm as the numpy version in :mod:`.path_limit` (which stays as the fallback without numba and
+as its reference in the tests): phase I with x held back, then stages of the barrier parameter,
+fraction-to-the-boundary steps, a residual line search for curved paths, a checkpoint of the last iterate
+that met the equality.  Issue 9 made it ~1.5× cheaper per row, the same x to well inside the gap: a
+second-order correction on quadratic paths instead of most step cuts, looser centring of the intermediate
+stages (``_DEC_MID``), a last stage that stops at the t the row needs (``gap_root``: a gap relative to √x
+for limits read as V = v_max √x), loops that stop at each piece's last real edge, no allocation per step.
+``last_steps`` holds the Newton steps per row of the last call.  A row here is a handful of 2×2 and one 3×3 system per step, so the
 compiled loop avoids numpy's temporaries over (rows, thrusters, constraints): measured 10–20× faster on
 the six-azimuth benchmark layouts.
 
@@ -36,6 +40,12 @@ except ImportError:                      # pragma: no cover - exercised where nu
 __all__ = ["AVAILABLE", "barrier_rows"]
 
 AVAILABLE = numba is not None
+# Newton decrement (squared) that ends an intermediate stage: its centre is only the start of the next
+# stage, and inside the region of quadratic convergence (decrement² ≲ 0.5) the next stage converges all
+# the same.  Measured on the l8 layout: 0.5 instead of 1e-2 saves ~12 % of the Newton steps, x changes
+# by < 1e-7.  The last stage still centres to 1e-6.
+_DEC_MID = 0.5
+last_steps = np.zeros(0, dtype=np.int64)   # Newton steps per row of the last call (diagnostics, benchmarks)
 
 
 def _path_at(kind, r, x, pc, pw, pd, pbeta, grid_top, ttau, tbeta, tau, dtau, beta, dbeta):
@@ -86,14 +96,14 @@ def _residual_e(A, b, R, G, r, y, x, kind, prow, pc, pw, pd, pbeta, grid_top, tt
     return em, tm
 
 
-def _inside(A, b, R, r, y, dy, alpha, x, dx, X):
-    t, kk = A.shape[1], A.shape[2]
+def _inside(A, b, R, r, y, dy, alpha, x, dx, X, nk):
+    t = A.shape[1]
     if abs(x + alpha * dx) >= X:
         return False
     for k in range(t):
         u0 = y[k, 0] + alpha * dy[k, 0]
         u1 = y[k, 1] + alpha * dy[k, 1]
-        for j in range(kk):
+        for j in range(nk[k]):
             if b[r, k, j] - A[r, k, j, 0] * u0 - A[r, k, j, 1] * u1 <= 0.0:
                 return False
         if R[r, k] > 0.0:
@@ -103,12 +113,13 @@ def _inside(A, b, R, r, y, dy, alpha, x, dx, X):
     return True
 
 
-def _max_step(A, b, R, r, y, dy, x, dx, X):
-    """Largest α with y + α dy strictly inside every constraint and |x + α dx| < X."""
-    t, kk = A.shape[1], A.shape[2]
+def _max_step(A, b, R, r, y, dy, x, dx, X, nk):
+    """Largest α with y + α dy strictly inside every constraint and |x + α dx| < X (``nk``: the real
+    constraints of each thruster; the zero padding after them is always satisfied)."""
+    t = A.shape[1]
     amax = math.inf
     for k in range(t):
-        for j in range(kk):
+        for j in range(nk[k]):
             ad = A[r, k, j, 0] * dy[k, 0] + A[r, k, j, 1] * dy[k, 1]
             if ad > 0.0:
                 sl = b[r, k, j] - A[r, k, j, 0] * y[k, 0] - A[r, k, j, 1] * y[k, 1]
@@ -127,9 +138,9 @@ def _max_step(A, b, R, r, y, dy, x, dx, X):
     return amax
 
 
-def _solve3(S, v, out):
-    """out = S⁻¹ v for a symmetric 3×3 (Gaussian elimination with partial pivoting); False if singular."""
-    a = np.empty((3, 4))
+def _solve3(S, v, out, a):
+    """out = S⁻¹ v for a symmetric 3×3 (Gaussian elimination with partial pivoting); False if singular.
+    ``a`` (3, 4) is scratch, allocated once per call of the kernel rather than once per Newton step."""
     for i in range(3):
         for j in range(3):
             a[i, j] = S[i, j]
@@ -156,8 +167,8 @@ def _solve3(S, v, out):
     return True
 
 
-def _barrier_rows_py(A, b, R, G, z0, prow, kind, pc, pw, pd, pbeta, grid_top, ttau, tbeta, X, gap, t0_main, newton,
-                     mu, x_out, y_out, lam_out, ok_out):
+def _barrier_rows_py(A, b, R, G, z0, prow, kind, pc, pw, pd, pbeta, grid_top, ttau, tbeta, X, gap, gap_root,
+                     t0_main, newton, mu, x_out, y_out, lam_out, ok_out, steps_out):
     n, t, kk = A.shape[0], A.shape[1], A.shape[2]
     tau = np.empty(3)
     dtau = np.empty(3)
@@ -180,12 +191,20 @@ def _barrier_rows_py(A, b, R, G, z0, prow, kind, pc, pw, pd, pbeta, grid_top, tt
     y_ck = np.empty((t, 2))
     y_prev = np.empty((t, 2))
     lam_ck = np.empty(3)
+    ab = np.empty((3, 4))
+    dl2 = np.empty(3)
+    ds = np.empty((t, 2))
+    nk = np.empty(t, dtype=np.int64)
     for r in range(n):
         nu = 2.0                          # barrier terms: the duality gap is nu / t
         for k in range(t):
+            # pieces with fewer edges are padded with zero rows at the end (slack b > 0 whatever y):
+            # the loops below stop at the last real edge
+            nk[k] = 0
             for j in range(kk):
                 if A[r, k, j, 0] != 0.0 or A[r, k, j, 1] != 0.0:
                     nu += 1.0
+                    nk[k] = j + 1
             if R[r, k] > 0.0:
                 nu += 1.0
         for k in range(t):
@@ -196,6 +215,7 @@ def _barrier_rows_py(A, b, R, G, z0, prow, kind, pc, pw, pd, pbeta, grid_top, tt
         x_ck = np.nan
         x_prev = 0.0
         a_p = 0.0
+        rho_prev = mu
         have_prev = False
         ok = True
         stop = False
@@ -204,6 +224,7 @@ def _barrier_rows_py(A, b, R, G, z0, prow, kind, pc, pw, pd, pbeta, grid_top, tt
         last = False
         while True:
             for _it in range(12 if phase1 else newton):
+                steps_out[r] += 1
                 em, tm = _residual_e(A, b, R, G, r, y, x, kind, prow, pc, pw, pd, pbeta, grid_top, ttau, tbeta,
                                      tau, dtau, beta, dbeta, E)
                 if em <= min(1e-6, 1e-12 + 1e-3 * tm):
@@ -228,7 +249,7 @@ def _barrier_rows_py(A, b, R, G, z0, prow, kind, pc, pw, pd, pbeta, grid_top, tt
                     h00 = 0.0
                     h01 = 0.0
                     h11 = 0.0
-                    for j in range(kk):
+                    for j in range(nk[k]):
                         a0, a1 = A[r, k, j, 0], A[r, k, j, 1]
                         sl = b[r, k, j] - a0 * y[k, 0] - a1 * y[k, 1]
                         if sl <= 0.0:
@@ -284,7 +305,7 @@ def _barrier_rows_py(A, b, R, G, z0, prow, kind, pc, pw, pd, pbeta, grid_top, tt
                 tr = S[0, 0] + S[1, 1] + S[2, 2]
                 for i in range(3):
                     S[i, i] += 1e-13 * tr + 1e-300
-                if not _solve3(S, rhs, dl):
+                if not _solve3(S, rhs, dl, ab):
                     stop = True
                     break
                 dec = 0.0
@@ -297,10 +318,10 @@ def _barrier_rows_py(A, b, R, G, z0, prow, kind, pc, pw, pd, pbeta, grid_top, tt
                 dx = -(rx + jx[0] * dl[0] + jx[1] * dl[1] + jx[2] * dl[2]) / hx
                 dec += hx * dx * dx
                 # fraction to the boundary; rounding can still put the point on it at large t: halve there
-                alpha = min(1.0, 0.99 * _max_step(A, b, R, r, y, dy, x, dx, X))
+                alpha = min(1.0, 0.99 * _max_step(A, b, R, r, y, dy, x, dx, X, nk))
                 inside = False
                 for _bt in range(7):
-                    if _inside(A, b, R, r, y, dy, alpha, x, dx, X):
+                    if _inside(A, b, R, r, y, dy, alpha, x, dx, X, nk):
                         inside = True
                         break
                     alpha *= 0.5
@@ -313,6 +334,36 @@ def _barrier_rows_py(A, b, R, G, z0, prow, kind, pc, pw, pd, pbeta, grid_top, tt
                     yt[k, 1] = y[k, 1] + alpha * dy[k, 1]
                 et, _ = _residual_e(A, b, R, G, r, yt, x + alpha * dx, kind, prow, pc, pw, pd, pbeta, grid_top,
                                     ttau, tbeta, tau, dtau, beta, dbeta, Et)
+                # second-order correction on a quadratic path: the residual after the step is exactly
+                # (1 − α) E − α² dx² d (the x² term is not in the Newton model).  One more solve with the
+                # same S removes it to first order; taken when it at least halves the residual, it
+                # saves the step cuts below (measured: ~25 % fewer Newton steps on the CPPP paths).  Not
+                # after a short step (α < 1/2, a thruster near its boundary): there the correction can
+                # be accepted again and again without progress (seen: 30 steps a stage, x 5e-3 short)
+                if kind == 0 and alpha >= 0.5 and et > max(0.9 * e0, 1e-7) and _solve3(S, Et, dl2, ab):
+                    for k in range(t):
+                        w0 = J[k, 0, 0] * dl2[0] + J[k, 1, 0] * dl2[1] + J[k, 2, 0] * dl2[2]
+                        w1 = J[k, 0, 1] * dl2[0] + J[k, 1, 1] * dl2[1] + J[k, 2, 1] * dl2[2]
+                        ds[k, 0] = alpha * dy[k, 0] - (hinv[k, 0] * w0 + hinv[k, 1] * w1)
+                        ds[k, 1] = alpha * dy[k, 1] - (hinv[k, 1] * w0 + hinv[k, 2] * w1)
+                    dxs = alpha * dx - (jx[0] * dl2[0] + jx[1] * dl2[1] + jx[2] * dl2[2]) / hx
+                    if _inside(A, b, R, r, y, ds, 1.0, x, dxs, X, nk):
+                        for k in range(t):
+                            yt[k, 0] = y[k, 0] + ds[k, 0]
+                            yt[k, 1] = y[k, 1] + ds[k, 1]
+                        es, _ = _residual_e(A, b, R, G, r, yt, x + dxs, kind, prow, pc, pw, pd, pbeta, grid_top,
+                                            ttau, tbeta, tau, dtau, beta, dbeta, Et)
+                        if es <= max(0.5 * e0, 1e-7):
+                            for k in range(t):
+                                y[k, 0] = yt[k, 0]
+                                y[k, 1] = yt[k, 1]
+                            x += dxs
+                            for i in range(3):
+                                lam[i] += alpha * dl[i]
+                            if (abs(dxs) <= 1e-9 * gap and es >= 0.5 * e0) or \
+                                    (dec <= (1e-6 if last else _DEC_MID) and e0 <= 1e-6):
+                                break
+                            continue
                 if et > max(0.9 * e0, 1e-7):
                     best_a, best_e = alpha, et
                     a_try = alpha
@@ -333,7 +384,7 @@ def _barrier_rows_py(A, b, R, G, z0, prow, kind, pc, pw, pd, pbeta, grid_top, tt
                 for i in range(3):
                     lam[i] += alpha * dl[i]
                 stalled = abs(alpha * dx) <= 1e-9 * gap and et >= 0.5 * e0
-                if alpha <= 0.0 or stalled or (dec <= (1e-6 if last else 1e-2) and e0 <= 1e-6):
+                if alpha <= 0.0 or stalled or (dec <= (1e-6 if last else _DEC_MID) and e0 <= 1e-6):
                     break
             if stop:
                 break
@@ -344,16 +395,26 @@ def _barrier_rows_py(A, b, R, G, z0, prow, kind, pc, pw, pd, pbeta, grid_top, tt
                 continue
             if last:
                 break
-            # predictor: on the central path x*(t) ≈ x_∞ − a/t, so the next centre is about (z_k − z_{k−1})/μ
-            # further; λ grows like t.  The Newton steps of the next stage then only correct.
+            # the gap this row needs: ``gap``, or, for a limit read as V = v_max √x, the looser
+            # ``gap_root``·√x (dV ≤ v_max dx / (2√x)); the last stage's t is the smallest that meets it
+            # rather than the next power of μ (x only grows over the stages: the current x is safe)
+            g_need = max(gap, gap_root * math.sqrt(max(x, 0.0)))
+            rho = mu
+            if nu / (tpar * mu) <= g_need:
+                rho = max(nu / (g_need * tpar), 1.0)
+                last = True
+            # predictor: on the central path x*(t) ≈ x_∞ − a/t, so going from t to ρt the centre moves by
+            # (z_k − z_{k−1})(1 − 1/ρ)/(ρ_prev − 1) (= 1/μ for equal ratios); λ grows like t.  The Newton
+            # steps of the next stage then only correct.
             if have_prev:
+                pf = (1.0 - 1.0 / rho) / (rho_prev - 1.0)
                 for k in range(t):
-                    dy[k, 0] = (y[k, 0] - y_prev[k, 0]) / mu
-                    dy[k, 1] = (y[k, 1] - y_prev[k, 1]) / mu
-                dxp = (x - x_prev) / mu
+                    dy[k, 0] = (y[k, 0] - y_prev[k, 0]) * pf
+                    dy[k, 1] = (y[k, 1] - y_prev[k, 1]) * pf
+                dxp = (x - x_prev) * pf
                 # at most half way to the boundary: the predicted point stays well inside
-                a_p = min(1.0, 0.5 * _max_step(A, b, R, r, y, dy, x, dxp, X))
-                if not _inside(A, b, R, r, y, dy, a_p, x, dxp, X):
+                a_p = min(1.0, 0.5 * _max_step(A, b, R, r, y, dy, x, dxp, X, nk))
+                if not _inside(A, b, R, r, y, dy, a_p, x, dxp, X, nk):
                     a_p = 0.0
             for k in range(t):
                 y_prev[k, 0] = y[k, 0]
@@ -365,10 +426,10 @@ def _barrier_rows_py(A, b, R, G, z0, prow, kind, pc, pw, pd, pbeta, grid_top, tt
                     y[k, 1] += a_p * dy[k, 1]
                 x += a_p * dxp
             for i in range(3):
-                lam[i] *= mu
-            have_prev = True
-            tpar *= mu
-            last = nu / tpar <= gap
+                lam[i] *= rho
+            have_prev = rho > 1.0
+            rho_prev = rho
+            tpar *= rho
         em, tm = _residual_e(A, b, R, G, r, y, x, kind, prow, pc, pw, pd, pbeta, grid_top, ttau, tbeta,
                              tau, dtau, beta, dbeta, E)
         drift = not (em <= min(1e-5, 1e-12 + 1e-3 * tm)) or not math.isfinite(x)
@@ -403,14 +464,16 @@ else:                                    # pragma: no cover
     _barrier_rows = None
 
 
-def barrier_rows(A, b, R, G, z0, prow, path, X, gap, t0_main, newton, mu):
+def barrier_rows(A, b, R, G, z0, prow, path, X, gap, t0_main, newton, mu, gap_root=0.0):
     """Run the compiled kernel; ``path`` is a :class:`~shipid.thrusters.path_limit.PolyPath` or
-    :class:`~shipid.thrusters.path_limit.TablePath`.  Returns (x, y, lam, ok)."""
+    :class:`~shipid.thrusters.path_limit.TablePath`.  The duality gap on x at the end is at most
+    max(``gap``, ``gap_root``·√x).  Returns (x, y, lam, ok)."""
     n, t = A.shape[0], A.shape[1]
     x = np.empty(n)
     y = np.empty((n, t, 2))
     lam = np.empty((n, 3))
     ok = np.empty(n, dtype=np.bool_)
+    steps = np.zeros(n, dtype=np.int64)
     f = np.ascontiguousarray
     if path.kind == 0:
         pc, pw, pd, pbeta = f(path.c), f(path.w), f(path.d), f(path.beta)
@@ -420,5 +483,7 @@ def barrier_rows(A, b, R, G, z0, prow, path, X, gap, t0_main, newton, mu):
         pbeta = np.zeros((1, t))
         ttau, tbeta, top = f(path.tau), f(path.beta), float(path.top)
     _barrier_rows(f(A), f(b), f(R), f(G), f(z0), f(prow.astype(np.int64)), int(path.kind), pc, pw, pd, pbeta, top,
-                  ttau, tbeta, float(X), float(gap), float(t0_main), int(newton), float(mu), x, y, lam, ok)
+                  ttau, tbeta, float(X), float(gap), float(gap_root), float(t0_main), int(newton), float(mu), x, y, lam, ok, steps)
+    global last_steps
+    last_steps = steps
     return x, y, lam, ok

@@ -100,8 +100,9 @@ def _gather(tab, pid, outer):
     return A, b, tab.R[ti, pid], tab.G[ti, pid], tab.P[ti, pid], tab.z0[ti, pid].copy()
 
 
-def _barrier(tab, pid, path, prow, xbox, outer=False, gap=GAP):
-    """Barrier solution for nodes with pieces ``pid`` (N, T) on path rows ``prow`` (N,).
+def _barrier(tab, pid, path, prow, xbox, outer=False, gap=GAP, gap_root=0.0):
+    """Barrier solution for nodes with pieces ``pid`` (N, T) on path rows ``prow`` (N,); the duality gap
+    on x at the end is max(``gap``, ``gap_root``·√x) with the kernel (``gap`` in the numpy version).
 
     Returns (x (N,), y (N, T, 2), lam (N, 3), ok (N,)).  The 2-vectors are kept as separate component
     arrays: with inner dimensions of 2 and 3, elementwise arithmetic is several times faster than einsum.
@@ -112,7 +113,7 @@ def _barrier(tab, pid, path, prow, xbox, outer=False, gap=GAP):
                    + (R > 0).sum(axis=1).max(initial=0) + 2)
     if USE_KERNEL and path_kernel.AVAILABLE and hasattr(path, "kind"):
         return path_kernel.barrier_rows(A, b, R, G, y, prow, path, xbox, gap, max(_T0, 0.01 * nu_max / gap ** 0.5),
-                                        _NEWTON, _MU)
+                                        _NEWTON, _MU, gap_root)
     A0, A1 = A[..., 0], A[..., 1]                     # (n, T, K)
     G0, G1 = G[..., 0], G[..., 1]                     # (n, T, 3)
     y0, y1 = y[..., 0].copy(), y[..., 1].copy()
@@ -300,9 +301,10 @@ def _members(tab, f):
     return on & lin.all(axis=-1) & disc & real
 
 
-def solve_paths(tab, path, m, xbox, outer=False) -> PathSolution:
+def solve_paths(tab, path, m, xbox, outer=False, gap_root=0.0) -> PathSolution:
     """The largest holdable x of each of ``m`` paths (``path(rows, x) -> (tau, dtau, beta, dbeta)``, scaled
-    by the tables' force unit and yaw length), exact over the union of piece combinations."""
+    by the tables' force unit and yaw length), exact over the union of piece combinations to a duality gap
+    of max(GAP, ``gap_root``·√x) on x (``gap_root`` > 0 where only √x is wanted to an absolute tolerance)."""
     t = len(tab.n_pieces)
     out = PathSolution(m, t)
     best = np.full(m, -np.inf)
@@ -318,7 +320,7 @@ def solve_paths(tab, path, m, xbox, outer=False) -> PathSolution:
                 column="forbidden sectors",
                 expected="fewer overlapping forbidden sectors per azimuth, or interaction = \"none\" for a first look")
         with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
-            x, y, lam, ok = _barrier(tab, pid, path, prow, xbox, outer)
+            x, y, lam, ok = _barrier(tab, pid, path, prow, xbox, outer, gap_root=gap_root)
         out.nodes += prow.size
         out.levels += 1
         _, _, _, _, P, _ = _gather(tab, pid, outer)
