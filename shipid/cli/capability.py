@@ -6,6 +6,7 @@ import json
 import sys
 from pathlib import Path
 
+from shipid.cli.common import RAW
 from shipid.errors import InputError
 
 __all__ = ["register", "run"]
@@ -36,7 +37,7 @@ def _floats(text: str, what: str) -> list[float]:
 
 def register(subparsers) -> argparse.ArgumentParser:
     p = subparsers.add_parser("capability", help="DP capability polar plots (CPPP) and DNV-ST-0111 Level 1",
-                              description=__doc__, epilog=EXAMPLE, formatter_class=argparse.RawDescriptionHelpFormatter)
+                              description=__doc__, epilog=EXAMPLE, formatter_class=RAW)
     p.add_argument("vessel", nargs="?", help="vessel file (models/NAME.vessel.json)")
     p.add_argument("--thrusters", help="thruster layout TOML ([[thruster]], optional [hull])")
     p.add_argument("--method", choices=["cppp", "dnv-l1"], default="cppp")
@@ -69,16 +70,16 @@ def run(args) -> int:
         from shipid.workflow.capability import query_surrogate
 
         if not args.query:
-            raise InputError("--surrogate needs --query HS,CURRENT,DIR", column="query", expected="e.g. --query 2.0,0.5,45")
+            raise InputError("--surrogate needs --query HS,CURRENT,DIR", column="--query", expected="e.g. --query 2.0,0.5,45")
         q = _floats(args.query, "query")
         if len(q) != 3:
-            raise InputError("--query takes three numbers", column="query", expected="HS,CURRENT,DIR")
+            raise InputError("--query takes three numbers", column="--query", expected="HS,CURRENT,DIR")
         print(json.dumps(query_surrogate(args.surrogate, *q)))      # capped at the training range, flagged in the output
         return 0
     if not args.output:
-        raise InputError("no output folder", column="output", expected="-o OUT")
+        raise InputError("no output folder", column="--output", expected="-o OUT")
     if not args.thrusters:
-        raise InputError("no thruster file", column="thrusters", expected="--thrusters FILE.toml")
+        raise InputError("no thruster file", column="--thrusters", expected="--thrusters FILE.toml")
     opts = {"vessel": args.vessel, "thrusters": args.thrusters, "method": args.method,
             "currents": _floats(args.current, "current") if args.current is not None else [0.0, 0.5, 1.0],
             "waves": args.waves if args.waves is not None else "wind-sea", "tp": args.tp, "step_deg": args.step,
@@ -88,7 +89,7 @@ def run(args) -> int:
     given = {k for k, v in (("currents", args.current), ("waves", args.waves), ("tp", args.tp),
                             ("surrogate", args.train_surrogate or None)) if v is not None}
     if args.current is not None and not opts["currents"]:
-        raise InputError(f"--current needs at least one speed, got '{args.current}'", column="current", expected="e.g. 0,0.5,1.0")
+        raise InputError(f"--current needs at least one speed, got '{args.current}'", column="--current", expected="e.g. 0,0.5,1.0")
     from shipid.workflow.capability import run_capability
 
     summary = run_capability(opts, Path.cwd(), Path(args.output), progress=sys.stderr.isatty(), given=given)

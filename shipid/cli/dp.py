@@ -6,6 +6,7 @@ import json
 import sys
 from pathlib import Path
 
+from shipid.cli.common import RAW
 from shipid.errors import InputError
 
 __all__ = ["register", "run"]
@@ -26,7 +27,7 @@ timeseries.h5 (every step), timeseries.csv (1 s), offset_heading.png, thrust.png
 
 def register(subparsers) -> argparse.ArgumentParser:
     p = subparsers.add_parser("dp-sim", help="time-domain DP simulation (observer, PID, allocation, thrusters)",
-                              description=__doc__, epilog=EXAMPLE, formatter_class=argparse.RawDescriptionHelpFormatter)
+                              description=__doc__, epilog=EXAMPLE, formatter_class=RAW)
     p.add_argument("vessel", help="vessel file (models/NAME.vessel.json)")
     p.add_argument("--thrusters", required=False, help="thruster layout TOML (the same file as capability's)")
     p.add_argument("--wind", type=float, default=0.0, help="mean wind speed at 10 m, m/s (default 0)")
@@ -75,9 +76,9 @@ def run(args) -> int:
     from shipid.workflow.dp import run_dp
 
     if not args.output:
-        raise InputError("no output folder", column="output", expected="-o OUT")
+        raise InputError("no output folder", column="--output", expected="-o OUT")
     if not args.thrusters:
-        raise InputError("no thruster file", column="thrusters", expected="--thrusters FILE.toml")
+        raise InputError("no thruster file", column="--thrusters", expected="--thrusters FILE.toml")
     decay = []
     for d in args.decay or []:
         decay = ["surge", "sway", "yaw"] if d == "all" else decay + [d]

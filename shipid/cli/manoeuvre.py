@@ -5,6 +5,7 @@ import argparse
 import math
 from pathlib import Path
 
+from shipid.cli.common import RAW
 from shipid.errors import InputError
 
 __all__ = ["register", "run", "parse_zigzag"]
@@ -37,7 +38,7 @@ MAX_RUDDER_DEG = 45.0
 
 def register(sub):
     p = sub.add_parser("manoeuvre", help="IMO zigzag / turning circle of a vessel file, replay of free-running trials",
-                       description=HELP, formatter_class=argparse.RawDescriptionHelpFormatter)
+                       description=HELP, formatter_class=RAW)
     p.add_argument("vessel", help="vessel file (*.vessel.json)")
     what = p.add_mutually_exclusive_group(required=True)
     what.add_argument("--zigzag", metavar="D/P", help="zigzag: rudder angle / switching heading in deg, e.g. 10/10 or 20/20")

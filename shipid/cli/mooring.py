@@ -5,6 +5,7 @@ import argparse
 import sys
 from pathlib import Path
 
+from shipid.cli.common import RAW
 from shipid.errors import InputError
 
 __all__ = ["register", "run"]
@@ -24,7 +25,7 @@ cost_energy.png, position.png, ahpk.png, report.html.
 
 def register(subparsers) -> argparse.ArgumentParser:
     p = subparsers.add_parser("mooring", help="AHP-K study: HMPE ropes on active winches plus DP, fuel, cost, emissions",
-                              description=__doc__, epilog=EXAMPLE, formatter_class=argparse.RawDescriptionHelpFormatter)
+                              description=__doc__, epilog=EXAMPLE, formatter_class=RAW)
     p.add_argument("scenario", help="scenario TOML with a [mooring] section (e.g. pipelines/ahpk-barents.toml)")
     p.add_argument("--modes", nargs="+", choices=["active", "ahpk", "dp"], help="modes to run (default: the file's)")
     p.add_argument("--duration-scale", type=float, default=None, help="multiply every weather case's duration (quick looks)")
@@ -38,7 +39,7 @@ def run(args) -> int:
     from shipid.validation import load_toml as load_pipeline
 
     if not args.output:
-        raise InputError("no output folder", column="output", expected="-o OUT")
+        raise InputError("no output folder", column="--output", expected="-o OUT")
     path = Path(args.scenario)
     config = load_pipeline(path)
     section = config.get("mooring")
