@@ -4,7 +4,7 @@ VENV := .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 
-.PHONY: demo test bench datasets clean
+.PHONY: demo test bench models datasets clean
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -12,8 +12,14 @@ $(STAMP): pyproject.toml
 	$(PY) -m pip install --quiet -e ".[test]"
 	touch $(STAMP)
 
+# the whole loop (pipelines/demo.toml) into out/demo, replacing an earlier demo's folder; the fitted vessel files
+# stay in out/demo: the tracked models/ change only by `make models`
 demo: $(STAMP)
-	$(VENV)/bin/shipid demo
+	$(VENV)/bin/shipid demo --overwrite
+
+# regenerate the bundled vessel files in models/ from datasets/ (a file whose fit did not change is left as it is)
+models: $(STAMP)
+	$(VENV)/bin/shipid run pipelines/demo.toml --stages fit --export --overwrite -o out/models
 
 test: $(STAMP)
 	$(PY) -m pytest -q -n 2

@@ -15,10 +15,13 @@ layout the table gives
   on 6 headings of the intact case with the same waves setting, extrapolated per limit;
 - ``H-form``: the previous exact method (facets of every piece combination) where it builds in < 60 s;
 - the ratio brute / limits per limit, and the peak resident memory.
+
+Every row's figures go to benchmarks/results.json (``record("capability", ...)``, keys ``<layout>_<figure>``).
 """
 from __future__ import annotations
 
 import resource
+import sys
 import time
 from pathlib import Path
 
@@ -33,6 +36,9 @@ from shipid.thrusters import load_thrusters, path_kernel
 from shipid.thrusters.cases import Case, case_shapes, failure_cases
 
 ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from results import record  # noqa: E402
+
 LAYOUTS = [ROOT / "pipelines" / "container_thrusters.toml"] + sorted((ROOT / "tests" / "capability" / "data").glob("l*.toml"))
 
 
@@ -110,6 +116,7 @@ def main():
     currents = (0.0, 0.5, 1.0)
     print(f"{'layout':34s} {'thr':>3s} {'az':>3s} {'combos':>6s} {'cases':>5s} {'limits s':>8s} {'us/limit':>8s} "
           f"{'kern us/row':>11s} {'steps/row':>9s} {'sweep s':>7s} {'brute s/limit':>13s} {'brute/ours':>10s} {'H-form s':>8s} {'maxrss MB':>9s}")
+    figures = {"workload": "360 headings x currents 0, 0.5, 1 m/s x every failure case, one core"}
     for path in LAYOUTS:
         layout = load_thrusters(path)
         hull = resolve_hull(None, layout.hull)
@@ -130,8 +137,15 @@ def main():
         print(f"{path.name:34s} {len(layout.thrusters):3d} {n_az:3d} {combos:6d} {len(cases):5d} {t_lim:8.2f} "
               f"{1e6 * t_lim / n:8.0f} {1e6 * kc.seconds / max(kc.rows, 1):11.1f} {kc.steps / max(kc.rows, 1):9.1f} {t_sweep:7.2f} {brute:13.3f} {brute / (t_lim / n):9.0f}x "
               f"{'—' if hform is None else f'{hform:.1f}':>8s} {rss:9.0f}", flush=True)
+        row = {"thrusters": len(layout.thrusters), "cases": len(cases), "limits_s": t_lim, "us_per_limit": 1e6 * t_lim / n,
+               "kernel_us_per_row": 1e6 * kc.seconds / max(kc.rows, 1), "newton_steps_per_row": kc.steps / max(kc.rows, 1),
+               "sweep_s": t_sweep, "brute_s_per_limit": brute, "brute_over_ours": brute / (t_lim / n), "maxrss_MB": rss}
+        if hform is not None:
+            row["hform_s"] = hform
+        figures.update({f"{path.stem}_{key}": value for key, value in row.items()})
     print("brute/ours: per limit, the brute force at 1-knot (0.51 m/s) resolution, ours exact to 0.01 m/s; "
           "H-form '—': not attempted (more than 16 piece combinations) or over its budget")
+    record("capability", figures)
 
 
 if __name__ == "__main__":

@@ -16,6 +16,7 @@ with Fossen's PythonVehicleSimulator (PVS) on its supply-vessel DP scenario.
    part of the run and reported per step) against shipid's compiled loop with the same model, gains and
    layout (shipid allocates with saturation instead of a pseudo-inverse).  The PVS row is skipped with a
    message when its repository is absent (bring it with the search tool's fetch, never vendor it).
+The main figures go to benchmarks/results.json (``record("dp", ...)``, see results.py).
 """
 from __future__ import annotations
 
@@ -31,6 +32,9 @@ from pathlib import Path
 import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from results import record  # noqa: E402
+
 PVS_DEFAULT = Path("/work/.mirror/cybergalactic+PythonVehicleSimulator/repo")
 
 
@@ -54,7 +58,9 @@ def station_keeping(hours: float, observer: str = "passive", label: str = ""):
     print(f"{observer:8s} {label:18s} {hours:g} h ({how}): {t['steps']} steps in {t['run_s']:.2f} s (+{t['build_s']:.2f} s build): "
           f"{t['us_per_step']:.1f} us/step, {t['real_time_factor']:.0f}x real time; {t['n_instructions']} instructions; "
           f"peak RSS +{_rss_mb() - rss0:.0f} MB (HDF5 {size:.0f} MB on disk); sigma_R {run.stats['sigma_R']:.2f} m")
-    return sim, run
+    figures = {"us_per_step": t["us_per_step"], "real_time_factor": t["real_time_factor"], "run_s": t["run_s"],
+               "build_s": t["build_s"], "peak_rss_increase_MB": _rss_mb() - rss0, "hdf5_MB": size}
+    return sim, run, figures
 
 
 def sweep(sim, hours: float):
@@ -66,6 +72,7 @@ def sweep(sim, hours: float):
     t = res.timing
     print(f"heading sweep 9 x {hours:g} h: {t['simulated_s']:.0f} s simulated in {t['wall_s']:.2f} s, "
           f"aggregate {t['real_time_factor']:.0f}x real time")
+    return {"sweep_wall_s": t["wall_s"], "sweep_real_time_factor": t["real_time_factor"]}
 
 
 def allocation(sim):
@@ -88,6 +95,7 @@ def allocation(sim):
     per_call = (time.perf_counter() - t0) / 2000
     print(f"allocation ({thr.n} thrusters, {f.n_instructions()} instructions): {1e6 * mapped:.2f} us in casadi's virtual machine (mapaccum), "
           f"loop, {1e6 * per_call:.1f} us per call from Python")
+    return {"allocation_vm_us": 1e6 * mapped, "allocation_python_call_us": 1e6 * per_call}
 
 
 def _pvs_tree(pvs: Path) -> Path | None:
@@ -123,7 +131,7 @@ def pvs_row(pvs: Path, hours: float, pvs_steps: int = 20000):
     if tree is None:
         print(f"PVS comparison skipped: no PythonVehicleSimulator repository at {pvs} "
               "(fetch github:cybergalactic/PythonVehicleSimulator and pass --pvs PATH)")
-        return
+        return {}
     pvs = tree
     supply, attitudeEuler = _pvs_supply(pvs)
     vehicle = supply("DPcontrol", 4.0, 4.0, 50.0, 0.5, 20.0)
@@ -159,6 +167,7 @@ def pvs_row(pvs: Path, hours: float, pvs_steps: int = 20000):
     params = np.array([0.5 * math.cos(math.radians(20)), 0.5 * math.sin(math.radians(20)), 0, 0, 4.0, 4.0,
                        math.radians(50.0)])
     x0 = loop.initial_state(np.array([0.0, 0.0, 0.0]))
+    figures = {"pvs_us_per_step": pvs_us}
     for label in ("first run", "second run"):
         stats = StationKeepingStats(loop.system.output_names, dt, thr.names)
         t0 = time.perf_counter()
@@ -170,6 +179,10 @@ def pvs_row(pvs: Path, hours: float, pvs_steps: int = 20000):
               f"({dt * 1e6 / pvs_us:.0f}x real time, timed on {pvs_steps} steps); shipid {us:.2f} us/step over {n} steps "
               f"({hours * 3600 / wall:.0f}x real time, {loop.system.n_instructions} instructions) -> {pvs_us / us:.1f}x faster; "
               f"final position ({x[3]:.2f} m, {x[4]:.2f} m, {math.degrees(x[5]):.2f} deg), set-point (4, 4, 50)")
+        key = label.replace(" ", "_")
+        figures[f"pvs_shipid_{key}_us_per_step"] = us
+        figures[f"pvs_over_shipid_{key}"] = pvs_us / us
+    return figures
 
 
 def allocation_compiled(sim):
@@ -183,12 +196,14 @@ def allocation_compiled(sim):
     fc = compiled_function(f)
     if fc is None:
         print("allocation compiled: no C compiler")
-        return
+        return {}
     demands = np.random.default_rng(0).uniform(-1.2, 1.2, (3, 100000)) * sim.gains.F_max[:, None]
     acc = fc.mapaccum(100000)
     t0 = time.perf_counter()
     acc(np.zeros(0), demands)
-    print(f"allocation compiled: {1e6 * (time.perf_counter() - t0) / 1e5:.2f} us per allocation")
+    us = 1e6 * (time.perf_counter() - t0) / 1e5
+    print(f"allocation compiled: {us:.2f} us per allocation")
+    return {"allocation_compiled_us": us}
 
 
 def main(argv=None):
@@ -196,16 +211,23 @@ def main(argv=None):
     parser.add_argument("--pvs", default=os.environ.get("PVS_REPO", str(PVS_DEFAULT)))
     parser.add_argument("--hours", type=float, default=3.0)
     args = parser.parse_args(argv)
+    figures = {"hours": args.hours}
+
+    def keep(prefix, found):
+        figures.update({f"{prefix}_{key}": value for key, value in found.items()})
+
     os.environ["SHIPID_COMPILE"] = "never"
-    station_keeping(args.hours, "passive", "virtual machine")
+    keep("passive_vm", station_keeping(args.hours, "passive", "virtual machine")[2])
     del os.environ["SHIPID_COMPILE"]
-    sim, _ = station_keeping(args.hours, "passive", "first (compiles)")
-    station_keeping(args.hours, "passive", "library cached")
-    station_keeping(args.hours, "ekf", "first (compiles)")
-    sweep(sim, 1.0)
-    allocation(sim)
-    allocation_compiled(sim)
-    pvs_row(Path(args.pvs), args.hours)
+    sim, _, found = station_keeping(args.hours, "passive", "first (compiles)")
+    keep("passive_first", found)
+    keep("passive_cached", station_keeping(args.hours, "passive", "library cached")[2])
+    keep("ekf_first", station_keeping(args.hours, "ekf", "first (compiles)")[2])
+    figures.update(sweep(sim, 1.0))
+    figures.update(allocation(sim))
+    figures.update(allocation_compiled(sim))
+    figures.update(pvs_row(Path(args.pvs), args.hours))
+    record("dp", figures)
 
 
 if __name__ == "__main__":

@@ -17,6 +17,7 @@ step (0.1 ... 2 s) whose error is no larger than RK45's at rtol = 1e-6 (scipy's 
 Times are the best of --repeat; the compiled loop's one-off build (casadi function + mapaccum) is
 reported on its own (it is paid once per vessel and step, and reused by every manoeuvre).
 Usage: python benchmarks/bench_manoeuvres.py [--repeat 3] [--dt 0.1]
+The main figures go to benchmarks/results.json (``record("manoeuvres", ...)``, see results.py).
 """
 from __future__ import annotations
 
@@ -37,6 +38,9 @@ from shipid.models import model_for_campaign  # noqa: E402
 from shipid.simulate import ManoeuvreSimulator, Plant, approach_propulsion, integrate_adaptive  # noqa: E402
 from shipid.simulate.manoeuvre_metrics import turning_metrics, zigzag_metrics  # noqa: E402
 from shipid.simulate.propulsion import steering_sign  # noqa: E402
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from results import record  # noqa: E402
 
 RATE = np.deg2rad(2.5)
 
@@ -184,7 +188,25 @@ def main(argv=None):
             print(f"   at RK45 rtol 1e-6's accuracy ({target['track_error_m']:.3g} m): compiled RK4 dt {mf['dt']:g} s takes "
                   f"{mf['time_s'] * 1e3:.1f} ms; ratio RK45 / compiled RK4 = {target['time_s'] / mf['time_s']:.1f}")
     print(json.dumps(report, indent=1, default=float))
+    record("manoeuvres", _figures(report, args.dt))
     return report
+
+
+def _figures(report, dt) -> dict:
+    """The main figures of ``report``: per manoeuvre the compiled loop's time and error and the two matched ratios."""
+    out = {"build_s": report["build_s"], "dt_s": dt}
+    for label, key in (("zigzag 10/10", "zigzag"), ("turning circle 35", "turning")):
+        row = report[label]
+        out[f"{key}_compiled_s"] = row["fixed_s"]
+        out[f"{key}_track_error_m"] = row["fixed_track_error_m"]
+        if row["matched"] is not None:
+            out[f"{key}_matched_rk45_rtol"] = row["matched"]["rtol"]
+            out[f"{key}_rk45_over_compiled"] = row["matched"]["time_s"] / row["fixed_s"]
+        target = next(a for a in row["adaptive"] if a["rtol"] == 1e-6)
+        if row["matched_fixed"] is not None:
+            out[f"{key}_matched_dt_s"] = row["matched_fixed"]["dt"]
+            out[f"{key}_rk45_1e-6_over_compiled_at_matched_dt"] = target["time_s"] / row["matched_fixed"]["time_s"]
+    return out
 
 
 def _fmt(errors):

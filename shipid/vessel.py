@@ -1,35 +1,35 @@
 """The exported vessel model (``*.vessel.json``, schema ``shipid.vessel/1``) that every pipeline reads.
 
-A vessel file holds the particulars, the model (kind, DOFs, options, term list), the coefficients
-(value, unit, status, standard error), their covariance, the validity envelope and the provenance.
-It is plain JSON — no pickle, no code.  Floats are written with Python's shortest round-trip repr, so
-loading a saved model and evaluating it gives bit-for-bit the forces of the model that was saved.
+A vessel file holds the particulars, the model (kind, DOFs, options, term list), the coefficients (value, unit,
+status, standard error), their covariance, the validity envelope and the provenance. It is plain JSON — no pickle,
+no code. Floats are written with Python's shortest round-trip repr, so loading a saved model and evaluating it gives
+bit-for-bit the forces of the model that was saved.
 
-**Particulars only** (``"model": null``): the same schema with the particulars (and optional hull data)
-and no model — what a new design has before any model test, enough for DNV-ST-0111 Level 1.  Required:
-``name``, ``L``, ``B``, ``T`` (m), ``displacement`` (m³); optional ``rho`` (kg/m³, default 1025), ``g``
-(m/s², 9.81), ``mass`` (kg, default ρ·∇), ``U0``, ``Ix``, ``Iz``, ``xG``, ``zG``, ``GM``, ``scale``,
-``source`` and ``hull`` (the load formulas' hull data, see :mod:`shipid.environment.hull`)::
+**Particulars only** (``"model": null``): the same schema with the particulars (and optional hull data) and no model
+— what a new design has before any model test, enough for DNV-ST-0111 Level 1. Required: ``name``, ``L``, ``B``,
+``T`` (m), ``displacement`` (m³); optional ``rho`` (kg/m³, default 1025), ``g`` (m/s², 9.81), ``mass`` (kg, default
+ρ·∇), ``U0``, ``Ix``, ``Iz``, ``xG``, ``zG``, ``GM``, ``scale``, ``source`` and ``hull`` (the load formulas' hull
+data, see :mod:`shipid.environment.hull`)::
 
     {"schema": "shipid.vessel/1", "model": null, "coefficients": {},
      "particulars": {"name": "PSV 80", "L": 80.0, "B": 18.0, "T": 6.0, "displacement": 6200.0,
                      "hull": {"frontal_wind_area": 300.0, "lateral_wind_area": 900.0}},
      "provenance": {"created_by": "shipid vessel new", "shipid_version": "...", "date": "..."}}
 
-``shipid vessel new`` writes one; :func:`load_vessel` reads it into a :class:`Vessel` whose
-``has_model`` is False and whose model-dependent methods (forces, casadi export, derivatives) raise
-:class:`NoModelError`, a typed error naming the file and the reason.
+``shipid vessel new`` writes one; :func:`load_vessel` reads it into a :class:`Vessel` whose ``has_model`` is False
+and whose model-dependent methods (forces, casadi export, derivatives) raise :class:`NoModelError`, a typed error
+naming the file and the reason.
 
 Coefficient statuses: ``fitted``, ``fixed`` (user value), ``linked`` (``link``: [target, factor]), ``at bound``,
-``unidentified`` (not determined by the campaign; ``advice`` names the test that would) and ``estimated``
-(added mass from the empirical formula named in ``source``, :mod:`shipid.models.empirical`): an extension
-of schema 1, older files load as before.  Files are written only with a physical added mass (M_RB + M_A
-positive definite, diagonal added masses positive): else :class:`NonPhysicalMassError`; reading one warns.
+``unidentified`` (not determined by the campaign; ``advice`` names the test that would) and ``estimated`` (added
+mass from the empirical formula named in ``source``, :mod:`shipid.models.empirical`): an extension of schema 1,
+older files load as before. Files are written only with a physical added mass (M_RB + M_A positive definite,
+diagonal added masses positive): else :class:`NonPhysicalMassError`; reading one warns.
 
-An optional ``"propeller"`` section holds an identified thrust model (:class:`PropellerModel`): the
-thrust coefficient K_T as a polynomial in the apparent advance ratio J_s = u/(n D), so that a
-simulation can hold the propeller's rate n and let the thrust follow the speed.  Files without it
-stay valid (the simulations then hold the approach thrust).
+An optional ``"propeller"`` section holds an identified thrust model (:class:`PropellerModel`): the thrust
+coefficient K_T as a polynomial in the apparent advance ratio J_s = u/(n D), so that a simulation can hold the
+propeller's rate n and let the thrust follow the speed. Files without it stay valid (the simulations then hold the
+approach thrust).
 """
 from __future__ import annotations
 
@@ -42,6 +42,7 @@ import numpy as np
 
 from shipid.atomic import atomic_write_text, plain as _plain
 from shipid.data.campaign import Particulars
+from shipid.envelope import EnvelopeGuard, EnvelopeWarning
 from shipid.errors import VesselFileError
 from shipid.models import model_from_spec
 from shipid.models.base import Kinematics, SymbolicKinematics
@@ -49,7 +50,7 @@ from shipid.models.mass import (DOF_INDEX as _DOF_INDEX, NonPhysicalMassError, m
                                 refuse_unphysical as _refuse_unphysical)
 
 __all__ = ["Vessel", "PropellerModel", "load_vessel", "particulars_vessel", "NoModelError", "NonPhysicalMassError",
-           "SCHEMA", "Particulars", "PARTICULARS_ONLY_KEYS", "STATUSES", "mass_matrices", "mass_matrix_problems"]
+           "EnvelopeWarning", "SCHEMA", "Particulars", "PARTICULARS_ONLY_KEYS", "STATUSES", "mass_matrices", "mass_matrix_problems"]
 
 SCHEMA = "shipid.vessel/1"
 _KNOWN_SCHEMAS = (SCHEMA, "shipid.vessel/0")
@@ -188,6 +189,7 @@ class Vessel:
     fit: dict = dataclasses.field(default_factory=dict)
     propeller: PropellerModel | None = None
     source: str | None = None            # the file it was read from (for messages), None when built in memory
+    _envelope: EnvelopeGuard = dataclasses.field(default_factory=EnvelopeGuard, init=False, repr=False, compare=False)
 
     @property
     def name(self) -> str:
@@ -217,9 +219,7 @@ class Vessel:
 
     @property
     def valid_at_low_speed(self) -> bool:
-        if self.model is None:
-            return False
-        return bool(self.envelope.get("valid_at_low_speed", self.model.valid_at_low_speed))
+        return self.model is not None and bool(self.envelope.get("valid_at_low_speed", self.model.valid_at_low_speed))
 
     @property
     def values(self) -> np.ndarray:
@@ -242,15 +242,11 @@ class Vessel:
                 entry["advice"] = c.advice
             coefficients[c.name] = entry
         _refuse_unphysical(result.model, result.values, result.particulars, None)
-        provenance = {
-            "campaign": result.campaign,
-            "estimator": result.settings.get("estimator"),
-            "estimator_chosen": result.settings.get("chosen"),
-            "weighting": result.settings.get("weighting"),
-            "nonlinear": result.settings.get("nonlinear"),
-            "shipid_version": result.settings.get("shipid_version"),
-            "date": result.settings.get("date"),
-        }
+        settings = result.settings
+        provenance = {"campaign": result.campaign, "estimator": settings.get("estimator"),
+                      "estimator_chosen": settings.get("chosen"), "weighting": settings.get("weighting"),
+                      "nonlinear": settings.get("nonlinear"), "shipid_version": settings.get("shipid_version"),
+                      "date": settings.get("date")}
         if result.settings.get("auto_links"):
             # coefficients linked by the fit on its own (the campaign did not separate them): how and why
             provenance["auto_links"] = result.settings["auto_links"]
@@ -260,11 +256,13 @@ class Vessel:
                    dict(result.envelope), provenance, _plain(fit), getattr(result, "propeller", None))
 
     # --- evaluation ------------------------------------------------------------------------------
-    def forces(self, nu, phi=0.0, nudot=None, delta=None, thrust=None, rps=None) -> np.ndarray:
+    def forces(self, nu, phi=0.0, nudot=None, delta=None, thrust=None, rps=None, check_envelope=True) -> np.ndarray:
         """Hydrodynamic forces [X, Y, K, N] (N, N m), shape (..., 4), for ``nu`` of shape (..., 4).
 
         phi (rad), delta (rad), thrust (N), rps (propeller rate, 1/s: for a model with propeller="kt")
         broadcast against ``nu[..., 0]``; ``nudot`` (..., 4) defaults to zero.  K is zero for a 3-DOF model.
+        Inputs outside the validity envelope give an :class:`EnvelopeWarning` (once per vessel and quantity,
+        see :mod:`shipid.envelope`); ``check_envelope=False`` skips the check.
         """
         self.require_model("hydrodynamic forces")
         nu = np.asarray(nu, dtype=float)
@@ -280,6 +278,8 @@ class Vessel:
 
         k = Kinematics(u=flat[:, 0], v=flat[:, 1], p=flat[:, 2], r=flat[:, 3], phi=col(phi), delta=col(delta), thrust=col(thrust),
                        rps=col(rps), udot=acc[:, 0], vdot=acc[:, 1], pdot=acc[:, 2], rdot=acc[:, 3])
+        if check_envelope:
+            self._envelope.check(self, k, phi, delta)
         f = self.model.forces(self.values, k, self.particulars)
         out = np.zeros((n, 4))
         for i, dof in enumerate(("X", "Y", "K", "N")):
@@ -289,7 +289,9 @@ class Vessel:
 
     def forces_of_campaign(self, campaign) -> dict:
         self.require_model("forces of a campaign")
-        return self.model.forces(self.values, Kinematics.from_campaign(campaign), self.particulars)
+        k = Kinematics.from_campaign(campaign)
+        self._envelope.check(self, k, k.phi, k.delta)
+        return self.model.forces(self.values, k, self.particulars)
 
     def linear_derivatives(self, U: float | None = None, prime: bool = True) -> dict:
         """Linear derivatives about straight running at speed U (default U0), by central differences
@@ -310,9 +312,9 @@ class Vessel:
             dp, dm = np.zeros(4), np.zeros(4)
             dp[i], dm[i] = h, -h
             if is_acc:
-                fp, fm = self.forces(base, nudot=dp), self.forces(base, nudot=dm)
+                fp, fm = self.forces(base, nudot=dp, check_envelope=False), self.forces(base, nudot=dm, check_envelope=False)
             else:
-                fp, fm = self.forces(base + dp), self.forces(base + dm)
+                fp, fm = self.forces(base + dp, check_envelope=False), self.forces(base + dm, check_envelope=False)
             deriv = (fp - fm) / (2 * h)
             for dof in self.dofs:
                 value = deriv[idx[dof]]
@@ -547,10 +549,8 @@ def _particulars_only(data: dict, source) -> Vessel:
     provenance = data.get("provenance") or {}
     if not isinstance(provenance, dict):
         fail("not an object", column="provenance", expected="an object")
-    rho = values.pop("rho", 1025.0)
-    g = values.pop("g", 9.81)
-    mass = values.pop("mass", rho * values["displacement"])
-    scale = values.pop("scale", None)
+    rho, g = values.pop("rho", 1025.0), values.pop("g", 9.81)
+    mass, scale = values.pop("mass", rho * values["displacement"]), values.pop("scale", None)
     optional = {k: values.pop(k, None) for k in ("Ix", "Iz", "xG", "zG", "GM", "U0")}
     particulars = Particulars(name=name.strip(), rho=rho, g=g, mass=mass, scale=scale, source=str(meta.get("source", "")),
                               hull=dict(hull), **values, **optional)

@@ -66,8 +66,20 @@ def test_check_names_the_file_of_a_bad_campaign(tmp_path, capsys):
     assert "timeseries.csv" in capsys.readouterr().err
 
 
-def test_demo_outside_the_repository_says_where_the_data_is(tmp_path, capsys):
+def test_demo_outside_the_repository_says_where_the_data_is(tmp_path, capsys, monkeypatch):
+    monkeypatch.chdir(tmp_path)                       # no pipelines/ nor datasets/ here
     out = tmp_path / "demo"
-    assert main(["demo", "--datasets", str(tmp_path / "nowhere"), "-o", str(out)]) == 2
+    assert main(["demo", "-o", str(out)]) == 2
     err = capsys.readouterr().err
-    assert "--datasets" in err and "container_son_nomoto" in err and not out.exists()
+    assert "--pipeline" in err and "datasets" in err and "clone of the repository" in err and not out.exists()
+
+
+def test_demo_pipeline_without_its_campaigns_fails_before_running(tmp_path, capsys):
+    """The demo's pipeline copied away from the sample data: every missing campaign is named, nothing runs."""
+    (tmp_path / "pipelines").mkdir()
+    for name in ("demo.toml", "capability_container.toml", "dp_container.toml", "ahpk-barents.toml"):
+        shutil.copy(ROOT / "pipelines" / name, tmp_path / "pipelines" / name)
+    out = tmp_path / "demo"
+    assert main(["demo", "--pipeline", str(tmp_path / "pipelines" / "demo.toml"), "-o", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert "container_son_nomoto" in err and not out.exists()

@@ -28,7 +28,7 @@
 
 Every key is checked (type, range, unknown keys) by :func:`shipid.capability.options.validate_options`
 before anything is read or computed; options without effect (``currents`` with dnv-l1, ``tp`` without a
-fixed Hs) are named on stderr.  A failed run leaves no output and no ``.cases`` cache behind.
+fixed Hs) are named on stderr.  A failed run leaves no output and no ``.study`` store behind.
 
 No silent inputs: where every hull quantity came from (vessel file, its ``particulars.hull``, the
 thruster file's ``[hull]``, a default) is printed on stderr as one block and written to summary.json
@@ -156,23 +156,32 @@ def surrogate_inputs(study, hull) -> dict:
             **{f.name: plain(getattr(study, f.name)) for f in fields(study) if f.name in ("step_deg", "tol", "v_max")}}
 
 
-def run_cleanly(study, scheduler, target, progress, out_dir, notes=()):
-    """run_study and the checks after it, with the resume cache in target/.cases; on an error (not an
-    interruption) the cache and any folders this call created are removed again, so a failed run
-    writes nothing."""
+def run_cleanly(study, scheduler, target, progress, out_dir, notes=(), jobs=None):
+    """run_study and the checks after it, each finished case stored as it finishes in ``target/.study/``
+    (:class:`shipid.execute.StudyStore`) and the study consolidated into ``target/study.h5``; ``.study/`` is
+    removed when every case succeeded and kept when some failed (a rerun retries only those).  An interruption
+    (KeyboardInterrupt, SIGTERM, a kill) leaves ``.study/`` for the rerun to resume from; on an error the
+    store and any folders this call created are removed again, so a failed run writes nothing.
+    ``scheduler`` / ``jobs``: where the cases run (:func:`shipid.execute.run_tasks`)."""
     import shutil
 
     from shipid.capability.sweep import run_study
     from shipid.capability.verify import verify_result
+    from shipid.execute import StudyStore
 
-    cache = target / ".cases"
-    created = [p for p in (out_dir, target, cache) if not p.exists()]
+    store = StudyStore(target)
+    created = [p for p in (out_dir, target, store.cases_dir) if not p.exists()]
+    final_existed = store.path.exists()
     try:
-        result = run_study(study, scheduler=scheduler, cache_dir=cache, progress=progress)
-        return verify_result(study, result, scheduler, cache, progress, notes)
+        result = run_study(study, scheduler=scheduler, progress=progress, jobs=jobs, store=store)
+        result = verify_result(study, result, scheduler, None, progress, notes, jobs=jobs, store=store)
+        store.finish()
+        return result
     except Exception:
         for p in created[::-1]:
             shutil.rmtree(p, ignore_errors=True)
+        if not final_existed and store.path.exists():
+            store.path.unlink(missing_ok=True)
         raise
 
 

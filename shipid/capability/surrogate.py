@@ -13,6 +13,7 @@ numpy in microseconds.
 from __future__ import annotations
 
 import json
+import sys
 import time
 import warnings
 from pathlib import Path
@@ -144,10 +145,12 @@ class Surrogate:
         return model
 
 
-def train_surrogate(table, hidden=(33, 33), holdout=0.2, seed=0, max_iter=4000, v_max=None):
+def train_surrogate(table, hidden=(33, 33), holdout=0.2, seed=0, max_iter=4000, v_max=None, progress=True):
     """Fit the MLP on ``table`` (columns hs, current, direction_deg, max_wind); hold out a fraction of the
     grid points (chosen at random with ``seed``) and report R², max and RMS error on them (m/s).
     ``v_max``: the ceiling of the limit search behind the table (answers there are flagged).
+    ``progress``: a tqdm bar of the L-BFGS loss evaluations on stderr when stderr is a terminal (the
+    training takes ~10 s); the trained network is the same with or without it.
 
     Returns (Surrogate, metrics dict with 'parity' = (actual, predicted) of the held-out points).
     """
@@ -162,8 +165,9 @@ def train_surrogate(table, hidden=(33, 33), holdout=0.2, seed=0, max_iter=4000, 
     x_mean, x_scale = x[~test].mean(axis=0), x[~test].std(axis=0)
     x_scale[x_scale == 0] = 1.0
     y_mean, y_scale = float(y[~test].mean()), float(y[~test].std() or 1.0)
-    mlp = MLPRegressor(hidden_layer_sizes=hidden, activation="tanh", solver="lbfgs", max_iter=max_iter,
-                       tol=1e-8, random_state=seed)
+    bar = _training_bar(max_iter) if progress else None
+    mlp = (MLPRegressor if bar is None else _counted_mlp(MLPRegressor, bar))(
+        hidden_layer_sizes=hidden, activation="tanh", solver="lbfgs", max_iter=max_iter, tol=1e-8, random_state=seed)
     t0 = time.perf_counter()
     # Single-threaded BLAS: for a 33×33 network on a few thousand points the thread hand-offs cost more
     # than they save (measured: 4000 L-BFGS iterations in ~10 s instead of 60–100 s on 2 cores).  Running
@@ -171,7 +175,11 @@ def train_surrogate(table, hidden=(33, 33), holdout=0.2, seed=0, max_iter=4000, 
     # ConvergenceWarning is recorded in the metrics instead of being printed at the user.
     with warnings.catch_warnings(record=True) as caught, single_threaded_blas():
         warnings.simplefilter("always", ConvergenceWarning)
-        mlp.fit((x[~test] - x_mean) / x_scale, (y[~test] - y_mean) / y_scale)
+        try:
+            mlp.fit((x[~test] - x_mean) / x_scale, (y[~test] - y_mean) / y_scale)
+        finally:
+            if bar is not None:
+                bar.close()
     seconds = time.perf_counter() - t0
     converged = not any(issubclass(w.category, ConvergenceWarning) for w in caught)
     for w in caught:
@@ -193,3 +201,28 @@ def train_surrogate(table, hidden=(33, 33), holdout=0.2, seed=0, max_iter=4000, 
     model.meta["ranges"] = {"hs": [float(table["hs"].min()), float(table["hs"].max())],
                             "current": [float(table["current"].min()), float(table["current"].max())]}
     return model, metrics
+
+
+def _training_bar(max_iter: int):
+    """A tqdm bar on stderr while stderr is a terminal (never in a pipe, a log or a test); else None."""
+    if not sys.stderr.isatty():
+        return None
+    try:
+        from tqdm import tqdm
+    except ImportError:  # pragma: no cover - tqdm is a dependency; never fail a training over a bar
+        return None
+    return tqdm(total=max_iter, desc="training the capability surrogate (L-BFGS)", unit="eval", file=sys.stderr,
+                leave=False)
+
+
+def _counted_mlp(base, bar):
+    """``base`` (sklearn's MLPRegressor) whose L-BFGS loss evaluations tick ``bar``: sklearn offers no callback
+    for its L-BFGS solver, and each evaluation is about one iteration (at most max_iter, the bar's total).
+    The override only counts: the fit is the same; a sklearn without the method simply shows no progress."""
+
+    class CountedMLPRegressor(base):
+        def _loss_grad_lbfgs(self, *args, **kwargs):
+            bar.update(1)
+            return super()._loss_grad_lbfgs(*args, **kwargs)
+
+    return CountedMLPRegressor

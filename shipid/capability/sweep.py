@@ -2,7 +2,7 @@
 
 Each thruster case is one task (:func:`run_case`) handed to :func:`shipid.execute.run_tasks`, so a sweep
 runs in-process, on a local pool or on a Dask cluster with the same results, and resumes from the
-per-case cache.  The result is a :class:`CapabilityResult` with the tables the issue names.
+study store (one HDF5 file per finished case; a failed case is listed, the others go on).  The result is a :class:`CapabilityResult` with the tables the issue names.
 """
 from __future__ import annotations
 
@@ -13,7 +13,7 @@ import pandas as pd
 
 from shipid.capability import dnv_l1
 from shipid.capability.exits import gauge, general_limits, limiting_dof, polynomial_limits
-from shipid.execute import run_tasks, single_threaded_blas, task_key
+from shipid.execute import TaskError, TaskFailure, failures_of, run_tasks, single_threaded_blas, task_key
 from shipid.thrusters.cases import Case, case_shapes, failure_cases
 
 __all__ = ["CapabilityStudy", "CapabilityResult", "run_case", "run_study"]
@@ -111,7 +111,7 @@ def _rows_details(study, shapes, case, current, theta_deg, lim, rows, alloc, loa
 
 def _columns(parts) -> dict:
     """Concatenate dicts of column arrays into one dict of columns: numeric arrays as they are, others as
-    plain lists (what the resume cache of :mod:`shipid.execute` stores)."""
+    plain lists (what the study store of :mod:`shipid.execute` keeps)."""
     if not parts:
         return {}
     keys = list(parts[0])
@@ -368,16 +368,38 @@ def _frame(parts) -> pd.DataFrame:
     return out
 
 
-def run_study(study: CapabilityStudy, scheduler=None, cache_dir=None, progress=True) -> CapabilityResult:
+def run_study(study: CapabilityStudy, scheduler=None, cache_dir=None, progress=True, *, jobs=None,
+              store=None) -> CapabilityResult:
+    """Every thruster case of ``study`` as one task (:func:`shipid.execute.run_tasks`: in-process, ``jobs``
+    local processes or the Dask ``scheduler``).  With a ``store`` (:class:`shipid.execute.StudyStore`, or a
+    ``cache_dir`` of case files) finished cases are written as they finish and loaded on a rerun.  A case
+    that fails is left out of the tables and listed in ``summary["task_failures"]``; when every case fails
+    :class:`shipid.execute.TaskError` is raised (nothing is left to report)."""
     cases = study.cases()
     tasks = [{"study": study, "case": c} for c in cases]
     keys = None
-    if cache_dir is not None:
+    if cache_dir is not None or store is not None:
         base = study_key(study)
         keys = [task_key({"study": base, "case": c.name, "failed": sorted(c.failed)}) for c in cases]
-    results = run_tasks(run_case, tasks, scheduler=scheduler, progress=progress, cache_dir=cache_dir, keys=keys)
-    cap, alloc, loads = (_frame([res[key] for res in results]) for key in ("rows", "allocation", "loads"))
-    summary = _summary(study, cap, cases)
+    labels = [{"stage": "capability sweep", "method": study.method, "case": c.name, "failed": sorted(c.failed)}
+              for c in cases]
+    results = run_tasks(run_case, tasks, scheduler=scheduler, progress=progress, cache_dir=cache_dir, keys=keys,
+                        jobs=jobs, store=store, labels=labels)
+    failed = failures_of(results)
+    done = [(c, res) for c, res in zip(cases, results) if not isinstance(res, TaskFailure)]
+    lost = [r for r in results if isinstance(r, TaskFailure)]
+    if not done:
+        raise TaskError(f"every one of the {len(cases)} thruster cases failed; first: {lost[0].error}", lost)
+    if study.method == "dnv-l1" and "intact" not in {c.name for c, _ in done}:
+        # the DNV notation is read off the intact case: without it there is nothing to report
+        raise TaskError(f"the intact case failed ({next(f.error for f in lost if f.task['case'] == 'intact')}); "
+                        "dnv-l1 has no notation without it", lost)
+    cap, alloc, loads = (_frame([res[key] for _, res in done]) for key in ("rows", "allocation", "loads"))
+    summary = _summary(study, cap, [c for c, _ in done])
     summary["solver"] = {res["case"]: {"barrier_problems": res["n_nodes"], "branch_levels": res["n_levels"]}
-                         for res in results}
+                         for _, res in done}
+    if failed:
+        summary["task_failures"] = failed
+        summary["task_failures_note"] = (f"{len(failed)} of {len(cases)} thruster cases failed and are not in the "
+                                         "tables (rerun the study to retry them: finished cases are not recomputed)")
     return CapabilityResult(cap, alloc, loads, summary)

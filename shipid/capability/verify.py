@@ -1,6 +1,6 @@
 """After the limit search: the checks of :mod:`shipid.capability.power_check` run per case (through
-:func:`shipid.execute.run_tasks`, cached and resumable like the search), merged into the result, then the
-output ranges (the wind-sea cap), the Table 2-1 wind of each DP number, and the summary refreshed.
+:func:`shipid.execute.run_tasks`, stored and resumable like the search; a case whose checks fail is dropped
+from the tables and listed), merged into the result, then the output ranges (the wind-sea cap), the Table 2-1 wind of each DP number, and the summary refreshed.
 """
 from __future__ import annotations
 
@@ -33,21 +33,52 @@ def _plain_rows(frame) -> list[dict]:
     return out
 
 
-def _run_checks(study, result, scheduler, cache_dir, progress):
+def _run_checks(study, result, scheduler, cache_dir, progress, jobs=None, store=None):
+    """The checks of every case the sweep computed, one task per case; returns the results in case order
+    (a :class:`shipid.execute.TaskFailure` for a case whose checks failed)."""
     from shipid.capability.power_check import check_case
     from shipid.capability.sweep import study_key
     from shipid.execute import run_tasks, task_key
 
     cap = result.capability
-    cases = study.cases()
+    present = set(cap["case"])
+    cases = [c for c in study.cases() if c.name in present]          # a case the sweep lost has nothing to check
     tasks = [{"study": study, "case": c, "rows": _plain_rows(cap[cap["case"] == c.name])} for c in cases]
     keys = None
-    if cache_dir is not None:
+    if cache_dir is not None or store is not None:
         base = study_key(study)
         keys = [task_key({"study": base, "check": "power+table-rows/1", "case": c.name, "failed": sorted(c.failed),
                           "rows": t["rows"]}) for c, t in zip(cases, tasks)]
+    labels = [{"stage": "capability checks", "method": study.method, "case": c.name, "failed": sorted(c.failed)}
+              for c in cases]
     return run_tasks(check_case, tasks, scheduler=scheduler, progress=progress, cache_dir=cache_dir, keys=keys,
-                     desc="checks")
+                     desc="checks", jobs=jobs, store=store, labels=labels)
+
+
+def _drop_failed(study, result, checks):
+    """(result without the cases whose checks failed, the checks that succeeded, the failures as dicts)."""
+    from dataclasses import replace
+
+    from shipid.execute import TaskError, TaskFailure, failures_of
+
+    lost = [r for r in checks if isinstance(r, TaskFailure)]
+    if not lost:
+        return result, checks, []
+    names = {f.task["case"] for f in lost}
+    if len(names) == result.capability["case"].nunique() or (study.method == "dnv-l1" and "intact" in names):
+        raise TaskError(f"the checks failed for {', '.join(sorted(names))}; first: {lost[0].error}", lost)
+
+    def keep(frame):
+        return frame[~frame["case"].isin(names)].reset_index(drop=True) if len(frame) else frame
+
+    summary = dict(result.summary)
+    summary["cases"] = [e for e in summary.get("cases", []) if e["case"] not in names]
+    summary["task_failures"] = list(summary.get("task_failures", [])) + failures_of(checks)
+    summary["task_failures_note"] = (f"{len(summary['task_failures'])} thruster case(s) failed and are not in the "
+                                     "tables (rerun the study to retry them: finished cases are not recomputed)")
+    result = replace(result, capability=keep(result.capability), allocation=keep(result.allocation),
+                     loads=keep(result.loads), summary=summary)
+    return result, [r for r in checks if not isinstance(r, TaskFailure)], lost
 
 
 def _merge(result, checks, study):
@@ -112,14 +143,18 @@ def refresh_summary(summary, cap, method) -> None:
     wcsf_summary(summary, cap, method)
 
 
-def verify_result(study, result, scheduler=None, cache_dir=None, progress=False, notes=()):
-    """The result after the checks (a new CapabilityResult; ``result`` is not changed)."""
+def verify_result(study, result, scheduler=None, cache_dir=None, progress=False, notes=(), *, jobs=None, store=None):
+    """The result after the checks (a new CapabilityResult; ``result`` is not changed).  The checks run like
+    the sweep (``scheduler`` / ``jobs``, resumable through ``store`` or ``cache_dir``); a case whose checks
+    fail is dropped from the tables and listed in ``summary["task_failures"]``."""
     from dataclasses import replace
 
-    summary = dict(result.summary)
     cap, alloc, loads = result.capability, result.allocation, result.loads
+    summary = dict(result.summary)
     if needs_checks(study):
-        checks = _run_checks(study, result, scheduler, cache_dir, progress)
+        checks = _run_checks(study, result, scheduler, cache_dir, progress, jobs, store)
+        result, checks, _ = _drop_failed(study, result, checks)
+        summary = dict(result.summary)
         cap, alloc, loads = _merge(result, checks, study)
         costs = {res["case"]: res["cost"] for res in checks}
         summary["checks"] = {

@@ -6,7 +6,7 @@ import json
 import sys
 from pathlib import Path
 
-from shipid.cli.common import RAW
+from shipid.cli.common import RAW, add_output_options, scheduler_of
 from shipid.errors import InputError
 
 __all__ = ["register", "run"]
@@ -56,11 +56,10 @@ def register(subparsers) -> argparse.ArgumentParser:
                    help="current loads: the vessel's identified model (default with a vessel) or DNV's formula")
     p.add_argument("--drift", choices=["paper", "paper-regular", "dnv"], default="paper", help="wave drift formula (cppp)")
     p.add_argument("--tol", type=float, default=0.01, help="tolerance on the limiting wind, m/s")
-    p.add_argument("--scheduler", default=None, help="Dask scheduler address (default: in-process; env SHIPID_SCHEDULER)")
     p.add_argument("--train-surrogate", action="store_true", help="train the MLP surrogate (saved next to the vessel file)")
     p.add_argument("--surrogate", metavar="FILE", help="answer --query from a trained surrogate instead of computing")
     p.add_argument("--query", metavar="HS,CURRENT,DIR", help="with --surrogate: Hs (m), current (m/s), direction (deg)")
-    p.add_argument("-o", "--output", help="output folder OUT")
+    add_output_options(p, execution=True)
     p.set_defaults(func=run)
     return p
 
@@ -85,14 +84,16 @@ def run(args) -> int:
             "waves": args.waves if args.waves is not None else "wind-sea", "tp": args.tp, "step_deg": args.step,
             "failures": args.failures or False, "force": args.force, "wind": args.wind, "drift": args.drift, "tol": args.tol,
             "current_model": args.current_model or ("model" if args.vessel else "dnv"),
-            "surrogate": args.train_surrogate, "scheduler": args.scheduler}
+            "surrogate": args.train_surrogate, "scheduler": scheduler_of(args)}
     given = {k for k, v in (("currents", args.current), ("waves", args.waves), ("tp", args.tp),
                             ("surrogate", args.train_surrogate or None)) if v is not None}
     if args.current is not None and not opts["currents"]:
         raise InputError(f"--current needs at least one speed, got '{args.current}'", column="--current", expected="e.g. 0,0.5,1.0")
     from shipid.workflow.capability import run_capability
+    from shipid.workflow.output import claim_output
 
-    summary = run_capability(opts, Path.cwd(), Path(args.output), progress=sys.stderr.isatty(), given=given)
+    with claim_output(args.output, args.overwrite):
+        summary = run_capability(opts, Path.cwd(), Path(args.output), progress=sys.stderr.isatty(), given=given)
     out = Path(args.output)
     line = f"capability written to {out} (polar: {out / 'polar.png'})"
     if "notation" in summary:

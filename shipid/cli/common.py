@@ -347,3 +347,44 @@ def cli_model(kind: str, campaign, args):
         raise InputError(f"the {kind} model cannot be built with these options: {exc}", column=given,
                          expected="options the campaign supports (see --help)") from None
 
+
+
+def add_output_options(parser, required: bool = False, execution: bool = False, default=None):
+    """-o/--output and --overwrite (and with ``execution`` --jobs and --scheduler), the same for every command
+    that writes a folder."""
+    parser.add_argument("-o", "--output", required=required, default=default, metavar="OUT",
+                        help="output folder; refused when it holds an earlier run's files (see --overwrite), "
+                             "resumed when it holds only an interrupted study's finished cases")
+    parser.add_argument("--overwrite", action="store_true",
+                        help="replace an output folder that holds an earlier run's files (the old folder is kept "
+                             "until the new run succeeds)")
+    if execution:
+        parser.add_argument("--jobs", type=_positive_int, default=None, metavar="N",
+                            help="local worker processes for the sweeps (default: 1, in-process)")
+        parser.add_argument("--scheduler", default=None, metavar="ADDRESS",
+                            help="Dask scheduler, e.g. tcp://10.0.0.5:8786 (default: env SHIPID_SCHEDULER, else local; "
+                                 "needs pip install 'shipid[scale]')")
+
+
+def _positive_int(text):
+    try:
+        value = int(text)
+        if value < 1:
+            raise ValueError
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a whole number ≥ 1, got {text!r}") from None
+    return value
+
+
+def scheduler_of(args):
+    """The scheduler string of ``shipid.execute.run_tasks`` from --scheduler / --jobs (None: in-process,
+    or whatever SHIPID_SCHEDULER says)."""
+    if getattr(args, "scheduler", None):
+        return args.scheduler
+    jobs = getattr(args, "jobs", None)
+    return f"processes:{jobs}" if jobs and jobs > 1 else None
+
+
+def execution_of(args) -> dict:
+    """The ``jobs`` / ``scheduler`` keywords of a workflow stage, only those the user gave."""
+    return {k: getattr(args, k) for k in ("jobs", "scheduler") if getattr(args, k, None) is not None}

@@ -6,7 +6,7 @@ import re
 import warnings
 from pathlib import Path
 
-from shipid.cli.common import (RAW, add_model_options, estimator_factory, fit_options, cli_model, parse_fix_items,
+from shipid.cli.common import (RAW, add_model_options, add_output_options, estimator_factory, fit_options, cli_model, parse_fix_items,
                                parse_link_items, progress, resolve_assignments)
 from shipid.errors import InputError
 
@@ -49,7 +49,7 @@ def register(sub):
     p.add_argument("--folds", type=int, default=5, help="folds of the k-fold validation (default 5)")
     p.add_argument("--seed", type=int, default=0, help="seed of the fold assignment")
     add_model_options(p)
-    p.add_argument("-o", "--output", required=True, help="report folder to write")
+    add_output_options(p, required=True)
     p.add_argument("--no-report", action="store_true",
                    help="metrics only: metrics.json, summary.csv and coefficients_MODEL.csv, no HTML or figures")
     p.add_argument("--json", action="store_true", help="print metrics as JSON")
@@ -76,12 +76,12 @@ def run(args) -> int:
     from shipid.identify.holdout import parse_holdout
     from shipid.workflow.compare import compare_per_model, metrics_of, write_comparison_report, write_metrics_only
     from shipid.workflow.fit import harmonic_analysis
+    from shipid.workflow.output import check_output, claim_output
 
     # every option is checked before the campaign is read and before any fit
     holdout = parse_holdout(args.holdout) if args.holdout else None
     fixes, link_items = parse_fix_items(args.fix), parse_link_items(args.link)
-    if Path(args.output).exists() and not Path(args.output).is_dir():
-        raise InputError("exists and is not a folder", file=args.output, column="-o/--output", expected="a folder to write the report into")
+    check_output(args.output, args.overwrite)        # before the fits, not after them
     if holdout is None and args.folds < 2:
         raise InputError(f"{args.folds} folds", column="--folds", expected="at least 2 folds")
     campaign = read_campaign(args.campaign)
@@ -102,10 +102,11 @@ def run(args) -> int:
                                            seed=args.seed, progress=bar, factories=factories, **fit_options(args))
     finally:
         once_per_place(caught)     # also when a fit fails: a caveat may be its explanation
-    if args.no_report:
-        path = write_metrics_only(comparison, args.output, fixed)
-    else:
-        path = write_comparison_report(comparison, args.output, *harmonic_analysis(campaign))
+    with claim_output(args.output, args.overwrite):
+        if args.no_report:
+            path = write_metrics_only(comparison, args.output, fixed)
+        else:
+            path = write_comparison_report(comparison, args.output, *harmonic_analysis(campaign))
     if args.json:
         from shipid.atomic import plain
 

@@ -6,7 +6,7 @@ import json
 import sys
 from pathlib import Path
 
-from shipid.cli.common import RAW
+from shipid.cli.common import RAW, add_output_options, execution_of
 from shipid.errors import InputError
 
 __all__ = ["register", "run"]
@@ -67,7 +67,7 @@ def register(subparsers) -> argparse.ArgumentParser:
     p.add_argument("--rao", metavar="CSV", help="RAO table for the wave-frequency motion (default: a simple model)")
     p.add_argument("--force", action="store_true", help="run a model whose validity envelope excludes U → 0")
     p.add_argument("--json", action="store_true", help="print stats.json's station-keeping figures on stdout")
-    p.add_argument("-o", "--output", help="output folder OUT")
+    add_output_options(p, execution=True)
     p.set_defaults(func=run)
     return p
 
@@ -98,7 +98,10 @@ def run(args) -> int:
         opts["sweep_duration"] = args.sweep_duration
     if args.rao:
         opts["rao"] = args.rao
-    summary = run_dp(opts, Path.cwd(), Path(args.output), progress=sys.stderr.isatty())
+    from shipid.workflow.output import claim_output
+
+    with claim_output(args.output, args.overwrite):
+        summary = run_dp(opts, Path.cwd(), Path(args.output), progress=sys.stderr.isatty(), **execution_of(args))
     out = Path(args.output)
     keys = ("mean_R", "sigma_R", "max_R", "sigma_psi_deg", "drift_off", "mean_utilisation", "fuel_kg")
     if args.json:

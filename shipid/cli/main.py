@@ -12,7 +12,7 @@ from shipid.errors import FitError, InputError, ModelSpecError
 EXIT_USAGE = 2
 
 _COMMANDS = ("shipid.cli.fit", "shipid.cli.predict", "shipid.cli.compare", "shipid.cli.run", "shipid.cli.demo",
-             "shipid.cli.vessel", "shipid.cli.show", "shipid.cli.check")
+             "shipid.cli.vessel", "shipid.cli.show", "shipid.cli.check", "shipid.cli.convert")
 _OPTIONAL_COMMANDS = ("shipid.cli.capability", "shipid.cli.manoeuvre", "shipid.cli.dp", "shipid.cli.mooring")
 
 

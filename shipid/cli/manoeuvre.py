@@ -5,7 +5,7 @@ import argparse
 import math
 from pathlib import Path
 
-from shipid.cli.common import RAW
+from shipid.cli.common import RAW, add_output_options
 from shipid.errors import InputError
 
 __all__ = ["register", "run", "parse_zigzag"]
@@ -49,7 +49,7 @@ def register(sub):
     p.add_argument("--side", metavar="port|starboard", help="side of the (first) rudder order (default starboard)")
     p.add_argument("--duration", metavar="S", help="simulated time in s (default: zigzag to the 5th execute, "
                                                    "turning circle to 720 deg of heading change)")
-    p.add_argument("-o", "--output", required=True, metavar="OUT", help="output folder")
+    add_output_options(p, required=True)
     p.set_defaults(func=run)
 
 
@@ -100,12 +100,17 @@ def run(args) -> int:
     side = "starboard" if args.side is None else _side(args.side)
     duration = None if args.duration is None else _number(args.duration, "--duration", 0.0, 1e6, "a positive time in s")
     out = Path(args.output)
-    if out.exists() and not out.is_dir():
-        raise InputError("exists and is not a folder", file=out, column="-o", expected="an output folder")
+    from shipid.workflow.output import check_output, claim_output
+
+    check_output(out, args.overwrite)
     vessel = load_vessel(args.vessel)
     vessel.require_model("shipid manoeuvre (a simulation with the identified model)")
-    if args.replay is not None:
-        return _replay(args, vessel, out)
+    with claim_output(out, args.overwrite):
+        return _replay(args, vessel, out) if args.replay is not None else _simulate(args, vessel, out, speed, zigzag, turn,
+                                                                                    side, duration, rate)
+
+
+def _simulate(args, vessel, out, speed, zigzag, turn, side, duration, rate) -> int:
     from shipid.workflow.manoeuvre import simulate_manoeuvre, write_manoeuvre
 
     run = simulate_manoeuvre(vessel, speed, zigzag, turn, side, duration, rate)

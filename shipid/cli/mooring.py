@@ -5,7 +5,7 @@ import argparse
 import sys
 from pathlib import Path
 
-from shipid.cli.common import RAW
+from shipid.cli.common import RAW, add_output_options
 from shipid.errors import InputError
 
 __all__ = ["register", "run"]
@@ -29,7 +29,7 @@ def register(subparsers) -> argparse.ArgumentParser:
     p.add_argument("scenario", help="scenario TOML with a [mooring] section (e.g. pipelines/ahpk-barents.toml)")
     p.add_argument("--modes", nargs="+", choices=["active", "ahpk", "dp"], help="modes to run (default: the file's)")
     p.add_argument("--duration-scale", type=float, default=None, help="multiply every weather case's duration (quick looks)")
-    p.add_argument("-o", "--output", help="output folder OUT")
+    add_output_options(p)
     p.set_defaults(func=run)
     return p
 
@@ -50,7 +50,10 @@ def run(args) -> int:
         section["modes"] = list(args.modes)
     if args.duration_scale is not None:
         section["duration_scale"] = args.duration_scale
-    summary = run_mooring(section, path.parent, Path(args.output), progress=sys.stderr.isatty(), source=path)
+    from shipid.workflow.output import claim_output
+
+    with claim_output(args.output, args.overwrite):
+        summary = run_mooring(section, path.parent, Path(args.output), progress=sys.stderr.isatty(), source=path)
     out = Path(args.output)
     for mode, v in summary["modes"].items():
         r = v["table3"]

@@ -8,17 +8,21 @@ heading sweep of Serraris (2009).
 - :func:`heading_sweep`: the environment fixed in the earth frame, the set-point heading stepped away
   from it (the paper's Fig. 11: σ(R) and σ(ψ) against the set-point heading), with the first heading
   at which the vessel drifts off or saturates persistently.
+- :func:`heading_sweep_tasks`: the same sweep from the validated ``[dp]`` options, each heading one task of
+  plain data (:func:`heading_task`) run through :func:`shipid.execute.run_tasks`, so it runs in-process, on
+  local processes or on a Dask cluster with the same bits, and resumes from its study store.
 """
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
 from shipid.dp.scenario import DPScenario
 
-__all__ = ["decay_test", "DecayResult", "heading_sweep", "SweepResult", "DECAY_DOFS"]
+__all__ = ["decay_test", "DecayResult", "heading_sweep", "SweepResult", "DECAY_DOFS", "heading_task",
+           "heading_sweep_tasks", "share_simulator"]
 
 DECAY_DOFS = {"surge": 0, "sway": 1, "yaw": 2}
 
@@ -113,6 +117,7 @@ class SweepResult:
     stats: list                       # one stats dict per heading
     drift_off_heading_deg: float | None
     timing: dict
+    failures: list = field(default_factory=list)    # headings whose run failed (plain dicts), left out above
 
     def table(self):
         import pandas as pd
@@ -147,3 +152,137 @@ def heading_sweep(sim, base: DPScenario, headings_deg, progress=None) -> SweepRe
     off = [h for h, s in zip(headings, stats) if s["drift_off"] or s["persistent_saturation"]]
     timing = {"wall_s": wall, "simulated_s": simulated, "real_time_factor": simulated / wall if wall > 0 else None}
     return SweepResult(headings, stats, float(min(off, key=lambda h: abs(h - base.heading_deg))) if off else None, timing)
+
+
+_SIMULATORS: dict = {}          # per process: task_key of (options, base_dir) -> DPSimulator
+
+
+def _simulator(opts: dict, base_dir: str):
+    """The simulator of ``opts`` (plain options, see :func:`_plain_options`) in this process, built once per
+    options (a sweep's headings share it, and its compiled loops)."""
+    from shipid.dp.pipeline import simulator_from_options
+    from shipid.execute import task_key
+
+    key = task_key({"options": opts, "base_dir": base_dir})
+    sim = _SIMULATORS.get(key)
+    if sim is None:
+        if len(_SIMULATORS) >= 4:             # a worker serving many studies keeps the last few only
+            _SIMULATORS.pop(next(iter(_SIMULATORS)))
+        sim = _SIMULATORS[key] = simulator_from_options(opts, base_dir)
+    return sim
+
+
+def share_simulator(opts: dict, base_dir, sim) -> None:
+    """Let the heading tasks of this process (and of workers forked from it) use ``sim``, already built from
+    ``opts``, instead of building their own."""
+    from shipid.execute import task_key
+
+    _SIMULATORS[task_key({"options": _plain_options(opts), "base_dir": str(base_dir)})] = sim
+
+
+def heading_task(task: dict) -> dict:
+    """One heading of a sweep, from plain data: ``task`` = {"options": validated [dp] options, "base_dir": str,
+    "heading": set-point heading (deg), "duration": s, "seed": int}.  Returns {"stats": the run's statistics
+    (plain data, lengths in m, angles in deg), "steps": control steps simulated}.  Everything random comes
+    from the task's seed, so the bits do not depend on the process it runs in."""
+    from shipid.dp.pipeline import scenario_from_options
+    from shipid.execute import single_threaded_blas
+
+    opts, base_dir = task["options"], task["base_dir"]
+    sim = _simulator(opts, base_dir)
+    base = scenario_from_options({**opts, "duration": float(task["duration"]), "seed": int(task["seed"])},
+                                 sim.thrusters.names)
+    with single_threaded_blas():
+        run = sim.run(_rotated(base, float(task["heading"])))
+    return {"stats": run.stats, "steps": int(run.timing["steps"])}
+
+
+def _plain_options(opts: dict) -> dict:
+    """The validated options as JSON-able plain data (tuples as lists), the same in every process."""
+    import json
+
+    from shipid.atomic import plain
+
+    keep = {k: v for k, v in opts.items() if k not in _NOT_IN_A_HEADING_RUN}
+    return json.loads(json.dumps(plain(keep), sort_keys=True))
+
+
+# options that do not change a heading's run: left out of the task (and so of its key)
+_NOT_IN_A_HEADING_RUN = ("title", "decay", "station_keeping", "sweep", "sweep_duration", "duration")
+
+
+def heading_sweep_tasks(opts: dict, base_dir, headings_deg, duration: float, *, seed=None, scheduler=None,
+                        jobs=None, store=None, progress: bool = False, retries: int = 2) -> SweepResult:
+    """The heading sweep of the validated ``[dp]`` options ``opts`` (paths relative to ``base_dir``): one
+    :func:`heading_task` per set-point heading (deg), each ``duration`` s long with the options' seed (or
+    ``seed``), run by :func:`shipid.execute.run_tasks` (``scheduler`` / ``jobs``; finished headings kept in
+    ``store`` as they finish).  A heading that fails is left out and listed in ``failures``; when all fail
+    :class:`shipid.execute.TaskError` is raised."""
+    from shipid.execute import TaskFailure, failures_of, run_tasks, task_key
+
+    plain_opts = _plain_options(opts)
+    base_dir = str(base_dir)
+    seed = int(plain_opts.get("seed", 0) if seed is None else seed)
+    headings = [float(h) for h in headings_deg]
+    tasks = [{"options": plain_opts, "base_dir": base_dir, "heading": h, "duration": float(duration), "seed": seed}
+             for h in headings]
+    keys = labels = None
+    if store is not None:
+        files = _input_hashes(plain_opts, base_dir)
+        study = task_key({"options": plain_opts, "files": files, "code": _code_hash(), "stage": "dp heading sweep/1"})
+        keys = [task_key({"study": study, "heading": repr(h), "duration": repr(float(duration)), "seed": seed})
+                for h in headings]
+    labels = [{"stage": "dp heading sweep", "heading_deg": h, "duration_s": float(duration), "seed": seed}
+              for h in headings]
+    t0 = time.perf_counter()
+    results = run_tasks(heading_task, tasks, scheduler=scheduler, jobs=jobs, store=store, keys=keys, labels=labels,
+                        progress=progress, desc="headings", retries=retries)
+    wall = time.perf_counter() - t0
+    ok = [(h, r) for h, r in zip(headings, results) if not isinstance(r, TaskFailure)]
+    if headings and not ok:
+        from shipid.execute import TaskError
+
+        lost = [r for r in results if isinstance(r, TaskFailure)]
+        raise TaskError(f"every one of the {len(headings)} headings of the sweep failed; first: {lost[0].error}", lost)
+    dt = float(plain_opts.get("dt", 0.1))
+    simulated = sum(r["steps"] for _, r in ok) * dt
+    stats = [r["stats"] for _, r in ok]
+    hs = np.asarray([h for h, _ in ok], float)
+    off = [h for h, s in zip(hs, stats) if s["drift_off"] or s["persistent_saturation"]]
+    ref = float(plain_opts.get("heading", 0.0))
+    timing = {"wall_s": wall, "simulated_s": simulated, "real_time_factor": simulated / wall if wall > 0 else None}
+    return SweepResult(hs, stats, float(min(off, key=lambda h: abs(h - ref))) if off else None, timing,
+                       failures_of(results))
+
+
+def _input_hashes(opts: dict, base_dir: str) -> dict:
+    """SHA-256 of the files a sweep reads (vessel, thrusters, RAO table): a changed file is recomputed."""
+    import hashlib
+    from pathlib import Path
+
+    out = {}
+    for role in ("vessel", "thrusters", "rao"):
+        if opts.get(role):
+            path = Path(base_dir) / opts[role]
+            try:
+                out[role] = hashlib.sha256(path.read_bytes()).hexdigest()
+            except OSError:
+                out[role] = None
+    return out
+
+
+def _code_hash() -> str:
+    """The shipid version and the hash of the code a DP run's numbers come from: a resumed sweep never mixes
+    results of two versions."""
+    import hashlib
+    from pathlib import Path
+
+    import shipid
+
+    root = Path(shipid.__file__).resolve().parent
+    h = hashlib.sha256(shipid.__version__.encode())
+    for part in ("dp", "simulate", "thrusters", "environment", "control", "models"):
+        for path in sorted((root / part).glob("*.py")):
+            h.update(path.read_bytes())
+    h.update((root / "vessel.py").read_bytes())
+    return h.hexdigest()

@@ -6,33 +6,38 @@ from pathlib import Path
 
 import numpy as np
 
+from shipid.report.columns import quantity
 from shipid.report.figures import new_figure, subplots
 from shipid.report.html import HtmlReport, save_figure
 
 __all__ = ["polar_figure", "dp_number_figure", "parity_figure", "write_figures", "add_section", "conditions_text"]
 
 
-_COMPASS = {0: "0°\nhead-on", 90: "90°\nstbd beam", 180: "astern\n180°", 270: "port beam\n270°"}
+# every 45° (12 labels at 30° crowd a 7-inch polar); the four principal directions say what they are
+_COMPASS = {0: "0° head-on", 90: "90°\nstarboard", 180: "180° astern", 270: "270°\nport"}
 
 
 def _polar_axes(fig, pos=111):
     ax = fig.add_subplot(*(pos if isinstance(pos, tuple) else (pos,)), projection="polar")
     ax.set_theta_zero_location("N")     # head-on at the top
     ax.set_theta_direction(-1)          # clockwise: 90° = from starboard
-    angles = list(range(0, 360, 30))
-    ax.set_thetagrids(angles, [_COMPASS.get(a, f"{a}°") for a in angles], fontsize=8)
+    angles = list(range(0, 360, 45))
+    ax.set_thetagrids(angles, [_COMPASS.get(a, f"{a}°") for a in angles], fontsize=9)
+    ax.tick_params(axis="x", pad=7)     # angle labels clear of the outer ring
     return ax
 
 
-def _radial_units(ax, unit):
-    """Tick labels that carry their unit, on a white box so that curves do not hide them."""
-    from matplotlib.ticker import FuncFormatter
+def _radial_units(ax, unit, nbins=4, integer=False):
+    """At most ``nbins`` radial ticks, the unit on each label, on a white box so that curves do not hide them;
+    the labels sit at 112.5°, between two angle labels."""
+    from matplotlib.ticker import FuncFormatter, MaxNLocator
 
-    ax.yaxis.set_major_formatter(FuncFormatter(lambda v, _: f"{v:g} {unit}" if v > 0 else ""))
+    ax.yaxis.set_major_locator(MaxNLocator(nbins=nbins, integer=integer, min_n_ticks=2))
+    ax.yaxis.set_major_formatter(FuncFormatter(lambda v, _: (f"{v:g} {unit}".strip()) if v > 0 else ""))
     ax.set_rlabel_position(112.5)
     ax.yaxis.set_zorder(10)             # tick labels above the curves
+    ax.tick_params(axis="y", labelsize=8)
     for label in ax.get_yticklabels():
-        label.set_fontsize(7)
         label.set_bbox({"facecolor": "white", "edgecolor": "none", "alpha": 0.8, "pad": 0.5})
 
 
@@ -134,8 +139,7 @@ def dp_number_figure(cap, title="", conditions=""):
         # intact on top and thicker: failure curves often coincide with it
         ax.plot(th, r, marker=".", ms=4, label=str(key), **_case_style(key, kinds.get(key, "")))
     ax.set_rlim(0, 11)
-    ax.set_rticks(range(0, 12))
-    _radial_units(ax, "")
+    _radial_units(ax, "", nbins=6, integer=True)    # 2, 4, … 10: eleven labels would overlap
     ax.set_title((title + "\n" if title else "") + "DP capability number (Beaufort) — direction the environment comes FROM",
                  fontsize=9, pad=18)
     if conditions:
@@ -192,14 +196,19 @@ def _inputs_section(report: HtmlReport, s: dict) -> None:
     for w in s.get("forced", []):
         report.note(f"accepted with --force: {w}")
     if s.get("hull"):
-        frame = pd.DataFrame([{"quantity": k, "value": v["value"], "unit": v["unit"], "from": v["origin"]}
-                              for k, v in s["hull"].items() if k not in ("note", "source")])
-        frame["value"] = frame["value"].map(lambda x: f"{x:.6g}" if isinstance(x, (int, float)) else str(x))
+        rows = []
+        for k, v in s["hull"].items():
+            if k in ("note", "source"):
+                continue
+            label, unit = quantity(k, v["unit"])
+            rows.append({"Quantity": label, "Key": k, "Value": f"{v['value']:.6g}" if isinstance(v["value"], (int, float))
+                         else str(v["value"]), "Unit": unit or "–", "Where it came from": v["origin"]})
+        frame = pd.DataFrame(rows)
         report.table(frame, caption="Hull quantities and where each came from (the vessel file wins where both files give "
                                     "one, after checking that they agree to 5 %)")
     if s.get("power_sources"):
         report.table(pd.DataFrame(s["power_sources"]).assign(thrusters=lambda f: f["thrusters"].map(", ".join)),
-                     caption="Power sources (DNV-ST-0111 3.12; kW)")
+                     caption="Power sources (DNV-ST-0111 3.12)")
         report.text(s.get("power_note", ""))
     if s.get("checks"):
         c = s["checks"]
@@ -230,30 +239,39 @@ def add_section(report: HtmlReport, result, title="DP capability", surrogate=Non
                 "(thrust sets with exact arcs; the solver's bracket is max_wind_upper: every value shown can be held).")
     if "notation" in s:
         report.note(f"{s['notation']}  (A, B: intact within ±30° of the bow and over 360°; C, D: worst-case single failure)", "ok")
+    report.heading("Capability plots", 3)
     if s.get("method") == "cppp":
         cond = conditions_text(s)
         show("polar", lambda: polar_figure(cap, "current", "intact", conditions=cond),
-             "Limiting wind speed, intact, per current speed")
+             "The intact vessel, one curve per current speed: the radius is the highest mean wind the thrusters hold "
+             "with the environment coming from that direction; inside the curve the vessel keeps station.")
         if cap["case"].nunique() > 1:
-            show("polar_cases", lambda: polar_cases_figure(cap, conditions=cond), "Limiting wind speed per case and current")
+            show("polar_cases", lambda: polar_cases_figure(cap, conditions=cond),
+                 "One panel per current speed, one curve per failure case (intact thick, redundancy groups solid, single "
+                 "thrusters dashed): how much of the intact envelope each failure keeps.")
     else:
         cond = conditions_text(s)
-        show("dp_numbers", lambda: dp_number_figure(cap, conditions=cond), "DP capability numbers per case")
-        show("polar", lambda: polar_figure(cap, "case", conditions=cond), "Limiting wind speed per case (Table 2-1 environment)")
+        show("dp_numbers", lambda: dp_number_figure(cap, conditions=cond),
+             "The highest Table 2-1 row (Beaufort number) held at each heading, one curve per case; intact thick.")
+        show("polar", lambda: polar_figure(cap, "case", conditions=cond),
+             "The same study as limiting wind speeds (wind, waves and current of Table 2-1 tied to the wind), one "
+             "curve per case.")
     cols = [c for c in ("case", "current", "direction_deg", "max_wind", "dp_number", "dp_wind", "capped",
                         "max_wind_extrapolated", "max_wind_thrust", "power_limited", "power_ratio", "power_source", "hs",
                         "limiting_dof", "limiting_thrusters") if c in cap.columns]
-    report.table(cap[cols].head(200), caption="Limiting wind per heading (first 200 rows; all in capability.csv; "
-                                              "m/s, m; dp_wind: the Table 2-1 wind of dp_number)")
+    report.heading("Limiting wind per heading", 3)
+    report.table(cap[cols].head(200), caption="Limiting wind per heading (first 200 rows; every row in capability.csv)")
     rows = [c for c in cap.columns if c.startswith("u_BF")]
     if rows:
         intact = cap[cap["case"] == "intact"][["direction_deg", "dp_number", *rows]]
         report.table(intact, caption="Utilisation u at each Table 2-1 row tried, intact (rows 1, 2, … up to the first "
                                      "that fails; u > 1: the thrusters cannot hold that row)")
+    report.heading("Inputs", 3)
     _inputs_section(report, s)
     if len(result.loads):
-        show = result.loads[result.loads["case"] == "intact"].head(36)
-        report.table(show, caption="Loads at the limit, intact (the paper's Table 2; N and N·m)")
+        report.heading("Loads at the limit", 3)
+        intact_loads = result.loads[result.loads["case"] == "intact"].head(36)
+        report.table(intact_loads, caption="Loads at the limit, intact (the paper's Table 2)")
     if surrogate is not None:
         report.heading("Neural surrogate", 3)
         report.text(f"MLP {surrogate['hidden']} tanh, inputs Hs, current, sin/cos direction: held-out R² = "
@@ -262,4 +280,5 @@ def add_section(report: HtmlReport, result, title="DP capability", surrogate=Non
                     f"{surrogate.get('n_iter', '?')} L-BFGS iterations, {surrogate.get('train_seconds', '?')} s).")
         if "parity" in surrogate:
             fig = parity_figure(*surrogate["parity"])
-            report.figure(fig, "Parity of the surrogate on held-out grid points (cf. Mahfouz 2007, Fig. 12)")
+            report.figure(fig, "Limiting wind predicted by the surrogate against the computed one on held-out grid points; "
+                               "points on the dashed diagonal are exact (cf. Mahfouz 2007, Fig. 12).")

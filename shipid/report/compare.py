@@ -7,6 +7,7 @@ from pathlib import Path
 import pandas as pd
 
 from shipid.atomic import atomic_directory
+from shipid.report.columns import quantity
 from shipid.report.figures import parity_figure, timeseries_figure, zigzag_figure
 from shipid.report.html import HtmlReport, save_figure
 
@@ -26,6 +27,25 @@ def identifiability_table(fit) -> pd.DataFrame:
                      "source": c.source or "",
                      "test that would identify it": c.advice or (f"linked: {c.link[1]:.4g} x {c.link[0]}" if c.link else "")})
     return pd.DataFrame(rows, columns=["coefficient", "status", "value", "unit", "source", "test that would identify it"])
+
+
+def _words(frame: pd.DataFrame, *columns) -> pd.DataFrame:
+    """A copy with the test types of ``columns`` written as words (``pure_yaw`` -> ``pure yaw``) for the HTML."""
+    shown = frame.copy()
+    for col in columns:
+        if col in shown.columns:
+            shown[col] = shown[col].map(lambda v: v.replace("_", " ") if isinstance(v, str) else v)
+    return shown
+
+
+def _envelope_table(env: dict) -> pd.DataFrame:
+    """Quantity / min / max / unit of the validity envelope (the ranges covered by the fitting data)."""
+    rows = []
+    for key, value in env.items():
+        if isinstance(value, list) and len(value) == 2 and all(isinstance(x, float) for x in value):
+            label, unit = quantity(key)
+            rows.append({"Quantity": label, "Min": value[0], "Max": value[1], "Unit": unit or "–"})
+    return pd.DataFrame(rows, columns=["Quantity", "Min", "Max", "Unit"])
 
 
 def _example_runs(campaign, heldout_runs, n=3):
@@ -59,19 +79,20 @@ def render_comparison_report(analysis, out_dir) -> Path:
         # --- summary
         rep.heading("Summary")
         summary = pd.DataFrame(comparison.summary_rows())
-        rep.table(summary, float_format="{:.4f}")
+        rep.table(summary, float_format="{:.4f}", caption="Goodness of fit per model and DOF (R² and NRMSE dimensionless; "
+                                                           "RMSE in N for X, Y and N·m for K, N)")
         info = pd.DataFrame([{"model": name, "coefficients (free)": fit.statistics["n_free"], "AIC": fit.statistics["aic"],
                               "BIC": fit.statistics["bic"], "condition number": fit.diagnostics["condition_number"],
                               "valid at low speed": fit.envelope["valid_at_low_speed"]}
                              for name, fit in comparison.full_fits.items()])
-        rep.table(info, float_format="{:.5g}")
+        rep.table(info, float_format="{:.5g}", caption="Size and conditioning of each model's full fit")
         summary.to_csv(tmp / "summary.csv", index=False)
         # --- the held-out runs each model predicts worst
         rep.heading("Held-out runs predicted worst", level=3)
         rep.text("Per run: RMSE over the run divided by the campaign-wide spread of that DOF. A model that extrapolates "
                  "(a speed or test type seen by no training run of its fold) shows up here.")
         worst = analysis.worst_runs
-        rep.table(worst, float_format="{:.3g}")
+        rep.table(_words(worst, "test_type"), float_format="{:.3g}")
         worst.to_csv(tmp / "worst_heldout_runs.csv", index=False)
         # --- time series of held-out runs
         rep.heading("Held-out runs: measured and predicted forces")
@@ -85,7 +106,8 @@ def render_comparison_report(analysis, out_dir) -> Path:
             title = f"run {run_id}: {info_row['test_type'].replace('_', ' ')} at U = {info_row['U']:.3g} m/s (held out)"
             fig = timeseries_figure(campaign.samples["t"].to_numpy()[mask], measured, predicted, dofs, title)
             save_figure(fig, tmp / f"timeseries_{run_id}")
-            rep.figure(fig, title)
+            rep.figure(fig, "Measured forces and moments (grey) against each model's prediction over the held-out run, "
+                            "one panel per DOF; the models never saw this run.", alt=title)
         # --- parity
         rep.heading("Parity on held-out samples")
         held = comparison.heldout_mask
@@ -93,7 +115,8 @@ def render_comparison_report(analysis, out_dir) -> Path:
         predicted = {name: {d: comparison.heldout_predictions[name][d][held] for d in dofs} for name in comparison.models}
         fig = parity_figure(measured, predicted, dofs, "held-out samples")
         save_figure(fig, tmp / "parity")
-        rep.figure(fig, "predicted vs measured, held-out samples")
+        rep.figure(fig, "Each held-out sample's predicted force against the measured one, one panel per DOF and one colour "
+                        "per model; points on the black diagonal are predicted exactly.", alt="parity on held-out samples")
         frame = pd.DataFrame({"run": run_col[held], "t": campaign.samples["t"].to_numpy()[held]})
         for d in dofs:
             frame[f"{d}_measured"] = measured[d]
@@ -122,13 +145,12 @@ def render_comparison_report(analysis, out_dir) -> Path:
             table = fit.coefficient_table()
             table.to_csv(tmp / f"coefficients_{name}.csv", index=False, float_format="%.10g")
             rep.heading("Coefficients (95 % intervals)", level=3)
-            rep.table(table, float_format="{:.4g}")
+            rep.table(table, float_format="{:.4g}", headers={"name": "Coefficient"})
             rep.heading("Fitted equations", level=3)
-            rep.preformatted(fit.equations(precision=4))
+            rep.equations(fit.equations(precision=4))
             rep.heading("Validity envelope", level=3)
             env = fit.envelope
-            rep.table(pd.DataFrame([{"quantity": k, "min": v[0], "max": v[1]} for k, v in env.items() if isinstance(v, list) and len(v) == 2
-                                    and all(isinstance(x, float) for x in v)]), float_format="{:.4g}")
+            rep.table(_envelope_table(env), float_format="{:.4g}", caption="Ranges covered by the fitting data")
             rep.text(f"Valid at low speed (U → 0): {'yes' if env['valid_at_low_speed'] else 'no'}. Test types: {', '.join(env['test_types'])}.")
         # --- classic PMM analysis
         if analysis.harmonic_table is not None:
@@ -139,7 +161,7 @@ def render_comparison_report(analysis, out_dir) -> Path:
                      "The two model columns differ where nonlinear terms feed the first harmonic (large amplitudes) or, for "
                      "forced roll, where hydrodynamic heel moments are in phase with ṗ.")
             table = analysis.harmonic_table
-            rep.table(table, float_format="{:.5g}")
+            rep.table(_words(table, "test"), float_format="{:.5g}", caption="Linear derivatives, prime system (dimensionless)")
             table.to_csv(tmp / "harmonic_derivatives.csv", index=False, float_format="%.8g")
             analysis.harmonic.to_csv(tmp / "harmonic_runs.csv", index=False, float_format="%.8g")
         # --- zigzag with the fitted models
@@ -154,7 +176,8 @@ def render_comparison_report(analysis, out_dir) -> Path:
             if zz.results:
                 fig = zigzag_figure(zz.results, f"10/10 zigzag at U0 = {campaign.particulars.U0:.3g} m/s")
                 save_figure(fig, tmp / "zigzag")
-                rep.figure(fig, "simulated 10/10 zigzag (rudder rate 2.5 deg/s)")
+                rep.figure(fig, "Heading ψ and rudder angle δ (top) and roll φ (bottom) of each fitted model in a simulated "
+                                "10°/10° zigzag, rudder rate 2.5 deg/s.", alt="zigzag with the fitted models")
             for name, res in zz.results.items():
                 res.to_pandas().to_csv(tmp / f"zigzag_{name}.csv", index=False, float_format="%.6g")
             if zz.rows:
@@ -162,7 +185,7 @@ def render_comparison_report(analysis, out_dir) -> Path:
             rep.text("IMO MSC.137(76) 5.3.3 for the 10/10 zigzag (L/V in s): first overshoot ≤ 10° if L/V < 10, "
                      "5 + 0.5 L/V if 10 ≤ L/V < 30, 20° if L/V ≥ 30; second overshoot ≤ 25°, 17.5 + 0.75 L/V, 40° "
                      "respectively. The propeller holds its rate when the model has a propeller section, else the "
-                     "approach thrust is held (column 'propulsion').")
+                     "approach thrust is held (column Propulsion).")
             for note in zz.notes:
                 rep.note(note)
         # --- data notes

@@ -4,6 +4,7 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
+from shipid.report.columns import quantity
 from shipid.report.figures import new_figure, subplots
 from shipid.report.html import HtmlReport, save_figure
 
@@ -107,15 +108,14 @@ def sweep_polar_figure(sweep):
     sp = np.array([s["sigma_psi_deg"] if s["sigma_psi_deg"] is not None else np.nan for s in sweep.stats])
     off = np.array([bool(s["drift_off"] or s["persistent_saturation"]) for s in sweep.stats])
     fig = new_figure(figsize=(10, 8.6))
-    for k, (values, label) in enumerate(((sr, "σ(R) (m)"), (sp, "σ(ψ) (deg)"))):
+    for k, (values, label, unit) in enumerate(((sr, "σ(R) (m)", "m"), (sp, "σ(ψ) (deg)", "deg"))):
         ax = fig.add_subplot(2, 2, k + 1, projection="polar")
-        ax.set_theta_zero_location("N")
-        ax.set_theta_direction(-1)
         ax.plot(h, values, "o-", color="tab:blue", ms=4)
         if off.any():
             ax.plot(h[off], values[off], "x", color="tab:red", ms=8, mew=2, label="drift-off / saturated")
             ax.legend(fontsize=7, loc="lower left")
-        ax.set_title(f"{label} against set-point heading", fontsize=9)
+        _heading_axes(ax, unit)             # after the data: the radial limit follows them
+        ax.set_title(f"{label} against set-point heading", fontsize=9, pad=16)
         lin = fig.add_subplot(2, 2, k + 3)
         lin.plot(h_deg, values, "o-", color="tab:blue", ms=4)
         if off.any():
@@ -126,6 +126,22 @@ def sweep_polar_figure(sweep):
         lin.grid(alpha=0.3)
     fig.tight_layout()
     return fig
+
+
+def _heading_axes(ax, unit):
+    """Compass headings (0° N at the top, clockwise), labels every 45°, at most four radial ticks carrying the unit."""
+    from matplotlib.ticker import FuncFormatter, MaxNLocator
+
+    ax.set_theta_zero_location("N")
+    ax.set_theta_direction(-1)
+    names = {0: "0° N", 90: "90° E", 180: "180° S", 270: "270° W"}
+    ax.set_thetagrids(range(0, 360, 45), [names.get(a, f"{a}°") for a in range(0, 360, 45)], fontsize=9)
+    ax.tick_params(axis="x", pad=6)
+    ax.set_ylim(0.0, 1.1 * ax.get_ylim()[1])     # from the centre, with room beyond the largest value
+    ax.yaxis.set_major_locator(MaxNLocator(nbins=4, min_n_ticks=2))
+    ax.yaxis.set_major_formatter(FuncFormatter(lambda v, _: f"{v:g} {unit}" if v > 0 else ""))
+    ax.set_rlabel_position(112.5)
+    ax.tick_params(axis="y", labelsize=8)
 
 
 def _traces_frame(traces) -> pd.DataFrame:
@@ -148,12 +164,14 @@ def write_dp_outputs(folder, summary, run, decays, sweep, sim, title):
     g = sim.gains
     gains = pd.DataFrame({"DOF": ["surge", "sway", "yaw"], "P": g.P, "D": g.D, "I": g.I, "F_max": g.F_max,
                           "M + a": g.mass, "T_P (s)": g.natural_period, "ζ controller": g.damping_ratio})
+    gain_headers = {"P": "P [N/m; yaw N·m/rad]", "D": "D [N·s/m; yaw N·m·s/rad]", "I": "I [N/(m·s); yaw N·m/(rad·s)]"}
     rep.heading("Controller")
     rep.text("Gains from the rules of thumb of Serraris (2009), eqs. (10)–(12): P delivers the largest force at "
              f"{100 * g.notes.get('stiffness_fraction', 0.6):.0f} % of the allowed excursion "
              f"({g.notes.get('excursion_m', 0):g} m, {g.notes.get('heading_excursion_deg', 0):g}°), D at "
              f"{100 * g.notes.get('damping_fraction', 0.6):.0f} % of critical.")
-    rep.table(gains, float_format="{:.4g}")
+    rep.table(gains, float_format="{:.4g}", headers=gain_headers,
+              caption="PID gains per DOF; the natural period is 2π√((M + a)/P)")
     gains.to_csv(folder / "gains.csv", index=False, float_format="%.8g")
     if run is not None:
         stats = run.stats
@@ -165,7 +183,8 @@ def write_dp_outputs(folder, summary, run, decays, sweep, sim, title):
                  f"{sc['heading_deg']:g}°; {sc['duration']:g} s simulated, the first {stats['transient_s']:g} s not analysed.")
         keys = ["mean_R", "sigma_R", "max_R", "mean_psi_deg", "sigma_psi_deg", "max_abs_psi_deg", "mean_utilisation",
                 "mean_power_kW", "fuel_kg", "saturated_fraction", "drift_off", "drift_off_time_s"]
-        rep.table(pd.DataFrame([{"quantity": k, "value": stats.get(k)} for k in keys]))
+        rep.table(_stats_table(stats, keys), float_format="{:.4g}",
+                  caption=f"Statistics after the first {stats['transient_s']:g} s")
         travel = stats.get("azimuth_travel_deg_per_h") or {}
         if travel:
             rep.text("Azimuth travel (slewing, deg per hour): " + ", ".join(f"{k} {v:.0f}" for k, v in travel.items() if v is not None)
@@ -177,10 +196,13 @@ def write_dp_outputs(folder, summary, run, decays, sweep, sim, title):
                     f'{stats["drift_off_radius_m"]:g} m circle (or its heading limit).</p>')
         fig = offset_heading_figure(run.traces, stats, title)
         save_figure(fig, folder / "offset_heading")
-        rep.figure(fig, "horizontal offset and heading (Serraris 2009, Fig. 10 style)")
+        rep.figure(fig, "Distance R from the set point (top) and heading (bottom) against time, with their mean and "
+                        "mean ± one standard deviation; the shaded start-up is left out of the statistics "
+                        "(Serraris 2009, Fig. 10 style).", alt="offset and heading")
         fig = thrust_figure(run.traces, stats, sim.thrusters.names, title)
         save_figure(fig, folder / "thrust")
-        rep.figure(fig, "required and delivered thrust; thruster utilisation")
+        rep.figure(fig, "Force and moment the controller asks for (grey) and the thrusters deliver (green) against time; "
+                        "bottom: each thruster's mean and largest |T|/T_max.", alt="thrust")
         frame = _traces_frame(run.traces)
         _csv_with_units(frame, folder / "timeseries.csv")
         t = run.timing
@@ -192,27 +214,41 @@ def write_dp_outputs(folder, summary, run, decays, sweep, sim, title):
                  "T_P fitted (s)": d.measured["natural_period_s"], "ζ predicted": d.predicted["damping_ratio"],
                  "ζ fitted": d.measured["damping_ratio"]} for d in decays]
         table = pd.DataFrame(rows)
-        rep.table(table, float_format="{:.4g}")
+        rep.table(table, float_format="{:.4g}", caption="Natural period and damping ratio: predicted from the gains, "
+                                                        "fitted to the simulated decay")
         table.to_csv(folder / "decay.csv", index=False, float_format="%.8g")
         fig = decay_figure(decays)
         save_figure(fig, folder / "decay")
-        rep.figure(fig, "decay tests, time non-dimensionalised by T_P = 2π√((M + a)/P) (Serraris 2009, Fig. 2 style)")
+        rep.figure(fig, "Left: the released offset q/q0 of each DOF, simulated and as the linearised model predicts; "
+                        "right: the thrust it takes, as a fraction of the largest. Time in natural periods "
+                        "T_P = 2π√((M + a)/P) (Serraris 2009, Fig. 2 style).", alt="decay tests")
     if sweep is not None:
         rep.heading("Heading sweep")
         table = sweep.table()
-        rep.table(table, float_format="{:.4g}")
+        rep.table(table, float_format="{:.4g}", caption="Statistics per set-point heading")
         table.to_csv(folder / "sweep.csv", index=False, float_format="%.8g")
         off = sweep.drift_off_heading_deg
         rep.text("No drift-off in the headings swept." if off is None else
                  f"The vessel drifts off (or saturates persistently) from a set-point heading of {off:g}°.")
         fig = sweep_polar_figure(sweep)
         save_figure(fig, folder / "sweep_polar")
-        rep.figure(fig, "σ(R) and σ(ψ) against the set-point heading (Serraris 2009, Fig. 11)")
+        rep.figure(fig, "Standard deviation of the offset (left) and of the heading (right) at each set-point heading, "
+                        "as polars (compass headings, top) and against the heading (bottom); crosses mark drift-off or "
+                        "persistent saturation (Serraris 2009, Fig. 11).", alt="heading sweep")
         rep.text(f"Sweep speed: {sweep.timing['simulated_s']:.0f} s simulated in {sweep.timing['wall_s']:.1f} s "
                  f"({sweep.timing['real_time_factor']:.0f}× real time in aggregate).")
     for note in summary.get("notes") or []:
-        rep.raw(f'<p class="warn">{note}</p>')
+        rep.note(str(note))
     rep.write(folder / "report.html")
+
+
+def _stats_table(stats: dict, keys) -> pd.DataFrame:
+    """Quantity / value / unit rows of the station-keeping statistics (human labels; the JSON keeps the keys)."""
+    rows = []
+    for key in keys:
+        label, unit = quantity(key)
+        rows.append({"Quantity": label, "Value": stats.get(key), "Unit": unit or "–"})
+    return pd.DataFrame(rows, columns=["Quantity", "Value", "Unit"])
 
 
 def _csv_with_units(frame, path):

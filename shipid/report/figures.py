@@ -63,7 +63,7 @@ def parity_figure(measured: dict, predicted: dict, dofs, title: str, max_points:
             ax.scatter(y[pick], pred[dof][pick], s=3, alpha=0.4, color=_STYLE[i % 3]["color"], label=name)
         ax.plot([lo, hi], [lo, hi], color="k", lw=0.8)
         ax.set_xlabel(f"measured {dof} ({_UNITS[dof]})")
-        ax.set_ylabel(f"predicted {dof}")
+        ax.set_ylabel(f"predicted {dof} ({_UNITS[dof]})")
         ax.grid(alpha=0.3)
         ax.ticklabel_format(style="sci", scilimits=(-3, 4))
     axes[0].legend(fontsize=8, markerscale=3)

@@ -12,6 +12,7 @@ import numpy as np
 import pandas as pd
 
 from shipid.atomic import atomic_directory
+from shipid.report.columns import quantity
 from shipid.report.figures import subplots
 from shipid.report.html import HtmlReport, save_figure
 
@@ -116,8 +117,13 @@ def replay_figure(replay_result, particulars):
 
 
 def _metric_rows(metrics: dict) -> pd.DataFrame:
-    rows = [{"metric": k, "value": v} for k, v in metrics.items() if isinstance(v, (int, float)) or v is None]
-    return pd.DataFrame(rows)
+    """Quantity / value / unit of the manoeuvre's metrics (human labels; manoeuvre.json keeps the keys)."""
+    rows = []
+    for k, v in metrics.items():
+        if isinstance(v, (int, float)) or v is None:
+            label, unit = quantity(k)
+            rows.append({"Quantity": label, "Value": v, "Unit": unit or "–"})
+    return pd.DataFrame(rows, columns=["Quantity", "Value", "Unit"])
 
 
 def _imo_table(checks) -> pd.DataFrame:
@@ -140,11 +146,13 @@ def write_manoeuvre_outputs(out_dir, result, checks, particulars, document: dict
             rep.note(w)
         fig = trajectory_figure(result, particulars, title)
         save_figure(fig, tmp / "trajectory")
-        rep.figure(fig, "track of the midship point (north up, east right), ship outlines at intervals")
+        rep.figure(fig, "Path of the midship point, north up and east to the right, with the hull outline drawn every "
+                        "three ship lengths of travel.", alt="track")
         if result.kind == "zigzag":
             fig = zigzag_trace_figure(result, title)
             save_figure(fig, tmp / "heading")
-            rep.figure(fig, "heading and rudder angle")
+            rep.figure(fig, "Top: heading ψ and rudder angle δ against time, dotted lines at the switching headings; "
+                            "bottom: roll φ and yaw rate.", alt="heading and rudder")
         rep.heading("Metrics")
         rep.table(_metric_rows(result.metrics), float_format="{:.4g}")
         rep.heading("IMO MSC.137(76) criteria")
@@ -180,7 +188,9 @@ def write_replay_outputs(out_dir, replay_result, particulars, document: dict) ->
                  f"propulsion: {replay_result.settings['propulsion']}; reference: {replay_result.settings['reference']}.")
         fig = replay_figure(replay_result, particulars)
         save_figure(fig, tmp / "trajectory")
-        rep.figure(fig, "measured (solid) and re-simulated (dashed) tracks")
+        rep.figure(fig, "One panel per trial: the measured track (solid grey) and the model's re-simulation from the same "
+                        "initial state with the measured rudder (dashed red); each title gives the RMS errors.",
+                   alt="replay tracks")
         rep.heading("Errors per run")
         rep.table(replay_result.table(), float_format="{:.4g}")
         rep.heading("Summary")

@@ -1,6 +1,8 @@
 """Figures, tables and the HTML report of the AHP-K study (called by :mod:`shipid.mooring.pipeline`)."""
 from __future__ import annotations
 
+import html
+
 import numpy as np
 import pandas as pd
 
@@ -104,12 +106,11 @@ def write_mooring_outputs(folder, study, logs, table, paper, summary):
              f"cases, {study.weather.duration:.0f} s, {study.opts['transition']:g} s equal-power cross-fades, dt "
              f"{study.options.dt:g} s, logged at 1 Hz.")
     rep.heading("Table 3: costs, emissions and positioning")
-    rep.table(table, float_format="{:.4g}")
-    rep.text("The paper's own Table 3 (Major et al.) for the same study:")
-    rep.table(paper, float_format="{:.4g}")
+    rep.table(table, float_format="{:.4g}", caption="This study, the whole run")
+    rep.table(paper, float_format="{:.4g}", caption="The paper's own Table 3 (Major et al.) for the same study")
     ex = pd.DataFrame([{"mode": m, **v["table3_excluding_transitions"]} for m, v in summary["modes"].items()])
-    rep.text("Without the transitions between weather cases:")
-    rep.table(ex[[c for c in table.columns if c in ex.columns]], float_format="{:.4g}")
+    rep.table(ex[[c for c in table.columns if c in ex.columns]], float_format="{:.4g}",
+              caption="This study without the transitions between weather cases")
     rows = []
     for case in study.weather.cases:
         wind = case.wind**2 * study.loop.wind(np.radians(case.wind_dir_deg))
@@ -122,21 +123,29 @@ def write_mooring_outputs(folder, study, logs, table, paper, summary):
              "each case (transitions excluded). The 0.44 m/s current adds "
              f"{-study.vessel.forces(np.array([study.opts['current'], 0, 0, 0]))[0] / 1e3:.0f} kN in surge.")
     frame = pd.DataFrame(rows)
-    rep.table(frame, float_format="{:.4g}")
+    rep.table(frame, float_format="{:.4g}", headers={f"{m}: max offset (m)": f"{_LABELS.get(m, m)}: max offset [m]"
+                                                     for m in summary["modes"]})
     frame.to_csv(folder / "weather_cases.csv", index=False, float_format="%.6g")
-    for name, fig, caption in (("cost_energy", cost_energy_figure(study, logs), "fuel cost and thruster energy (Fig. 7 top)"),
-                               ("position", position_figure(study, logs), "offset per mode and the watch circle (Fig. 7 bottom)")):
+    for name, fig, caption in (
+            ("cost_energy", cost_energy_figure(study, logs),
+             "Cumulative fuel cost (top) and thruster energy (bottom) of each positioning mode over the run; dashed and "
+             "dotted grey: the weather (Hs, wind/5), shaded: the cross-fades between cases (the paper's Fig. 7, top)."),
+            ("position", position_figure(study, logs),
+             "Distance from the wellhead of each mode against time on a symmetric-log scale, with the watch circle "
+             "(the paper's Fig. 7, bottom).")):
         save_figure(fig, folder / name)
-        rep.figure(fig, caption)
+        rep.figure(fig, caption, alt=name.replace("_", " "))
     if "ahpk" in logs:
         fig = ahpk_figure(study, logs["ahpk"])
         save_figure(fig, folder / "ahpk")
-        rep.figure(fig, "the AHP-K run: offset, thruster and line tensions (Fig. 8)")
+        rep.figure(fig, "The AHP-K mode in detail: offset with the engage threshold and the watch circle (top), the "
+                        "thruster's thrust and power and when it is on (middle), and the four line tensions against the "
+                        "winches' largest pull (bottom) (the paper's Fig. 8).", alt="AHP-K run")
     t = summary["timing"]
     rep.text(f"Speed: {t['simulated_s']:.0f} s simulated in {t['wall_s']:.1f} s ({t['real_time_factor']:.0f}× real time; "
              f"one compiled step of {t['n_instructions']} instructions for all modes).")
     rep.heading("Why our numbers differ from the paper's")
-    rep.raw("<ul>" + "".join(f"<li>{item}</li>" for item in _differences(study, summary)) + "</ul>")
+    rep.raw("<ul>" + "".join(f"<li>{html.escape(item)}</li>" for item in _differences(study, summary)) + "</ul>")
     rep.write(folder / "report.html")
 
 

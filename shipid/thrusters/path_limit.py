@@ -19,6 +19,8 @@ exact maximum over piece combinations, found with a handful of combinations per 
 """
 from __future__ import annotations
 
+import logging
+
 import numpy as np
 
 from shipid.errors import InputError
@@ -32,7 +34,8 @@ _T0 = 1.0
 _NEWTON = 30                # Newton steps per stage at most
 GAP = 3e-6                  # barrier duality gap on x at the end (x is scaled to about 1 at the search's top)
 USE_KERNEL = True           # the compiled row loop (numba) when available; the numpy version otherwise
-_DEBUG = False
+_DEBUG = False              # trace the barrier's iterations on the logger shipid.thrusters.path_limit (DEBUG)
+_log = logging.getLogger(__name__)
 _TRACE = None
 _MEMBER_TOL = 2e-6          # force units: a force this close to a piece counts as in it
 
@@ -207,7 +210,7 @@ def _barrier(tab, pid, path, prow, xbox, outer=False, gap=GAP, gap_root=0.0):
                 a_x = np.where(dx > 0, (X - xx) / dx, np.where(dx < 0, (X + xx) / -dx, np.inf))
             alpha = np.minimum(1.0, 0.99 * np.minimum(np.minimum(a_lin, a_disc), a_x))
             if _DEBUG:
-                print(f"t={tpar:.3g} x={xx[0]:.6g} |E|={np.abs(E[0]).max():.3g} a={alpha[0]:.3g}")
+                _log.debug("t=%.3g x=%.6g |E|=%.3g a=%.3g", tpar, xx[0], np.abs(E[0]).max(), alpha[0])
             # rounding can still put a trial point on the boundary at large t: halve the step there
             for _bt in range(6):
                 slt, qt = slacks(idx, u0 + alpha[:, None] * dy0, u1 + alpha[:, None] * dy1)
@@ -246,7 +249,7 @@ def _barrier(tab, pid, path, prow, xbox, outer=False, gap=GAP, gap_root=0.0):
                 _TRACE[-1] = (tpar, idx.size, idx, dec, e0, alpha, xx)
             active = idx[sane & (alpha > 0) & ~small]
         if _DEBUG:
-            print("stage t", tpar, "iterations so far", iterations)
+            _log.debug("stage t %s, iterations so far %s", tpar, iterations)
         if phase1:
             with np.errstate(all="ignore"):
                 E1, _, _ = equality(np.arange(n), y0, y1, x)
@@ -258,7 +261,7 @@ def _barrier(tab, pid, path, prow, xbox, outer=False, gap=GAP, gap_root=0.0):
         tpar *= _MU
         last = nu / tpar <= gap
     if _DEBUG:
-        print("barrier iterations", iterations)
+        _log.debug("barrier iterations %s", iterations)
     with np.errstate(all="ignore"):
         E, _, _ = equality(np.arange(n), y0, y1, x)
         tau_size = equality.tau_size

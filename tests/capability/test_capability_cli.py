@@ -27,7 +27,13 @@ def test_cli_end_to_end(tmp_path):
     cap = read_table(out / "capability.csv")
     assert {"case", "current", "direction_deg", "max_wind"} <= set(cap.columns)
     assert set(cap["current"]) == {0.0, 1.0} and cap["direction_deg"].nunique() == 12
-    assert len(list((out / ".cases").glob("*.npz"))) == cap["case"].nunique()
+    from shipid.execute import read_study
+
+    # every case finished: the per-case store is consolidated into study.h5, one entry per thruster case
+    assert not (out / ".study").exists()
+    stored = {e["task"]["case"] for e in read_study(out / "study.h5")["cases"].values()
+              if e["task"]["stage"] == "capability sweep"}
+    assert stored == set(cap["case"])
     assert "max_wind [m/s]" in pd.read_csv(out / "capability.csv").columns
 
 

@@ -1,4 +1,5 @@
-"""The resume cache (OUT/.cases) is keyed on the bytes of the input files and every setting."""
+"""The study store (OUT/.study while running, OUT/study.h5 when finished) is keyed on the bytes of the input
+files and every setting."""
 import json
 import shutil
 
@@ -29,4 +30,10 @@ def test_changed_vessel_file_is_recomputed(tmp_path, fitted_container_vessels):
     second = read_table(out / "capability.csv")["max_wind"].to_numpy()
     assert len(first) == len(second) == 8
     assert (abs(first - second) > 0.05).any(), (first, second)
-    assert len(list((out / ".cases").glob("*.npz"))) == 2
+    from shipid.execute import read_study
+
+    assert not (out / ".study").exists()                    # every case succeeded: only study.h5 is kept
+    cases = read_study(out / "study.h5")["cases"]
+    # the intact case of this run only (no power sources: no checks); the first run's entry is not carried over
+    assert len(cases) == 1 and next(iter(cases.values()))["task"]["stage"] == "capability sweep"
+    assert list(next(iter(cases.values()))["result"]["rows"]["max_wind"]) == list(second)

@@ -84,23 +84,62 @@ def test_enormous_thrust_is_a_typed_error(tmp_path):
     assert not out.exists()
 
 
-def test_crashing_case_leaves_no_cache(tmp_path, monkeypatch):
+def test_a_failing_failure_case_is_listed_and_the_rest_is_written(tmp_path, monkeypatch):
+    """A failure case that raises is recorded with its error in summary.json, the other cases are written,
+    and ``.study/`` keeps the finished cases so that a rerun computes only the failed ones."""
+    import json
+
     from shipid.capability import sweep
 
     path = tmp_path / "t.toml"
     path.write_text(HULL + _thruster("AZ", "azimuth", -60.0, 4e5, "A") + _thruster("BT1", "tunnel", 60.0, 2e5, "B"))
     real = sweep.run_case
+    calls = []
 
     def flaky(task):
+        calls.append(task["case"].name)
         if task["case"].name != "intact":
             raise ValueError("boom")
         return real(task)
 
     monkeypatch.setattr(sweep, "run_case", flaky)
+    opts = {"thrusters": str(path), "current_model": "dnv", "failures": True, "step_deg": 90.0}
     out = tmp_path / "out"
-    with pytest.raises(ValueError, match="boom"):
-        run_capability({"thrusters": str(path), "current_model": "dnv", "failures": True, "step_deg": 90.0},
-                       tmp_path, out, progress=False)
+    run_capability(opts, tmp_path, out, progress=False)
+    summary = json.loads((out / "summary.json").read_text())
+    failed = summary["task_failures"]
+    assert len(failed) == 2 and all((f["error_type"], f["message"]) == ("ValueError", "boom") for f in failed)
+    assert (out / ".study").is_dir()
+    from shipid.capability.outputs import read_table
+
+    assert set(read_table(out / "capability.csv")["case"]) == {"intact"}
+    # the rerun with a working case function computes the two failed cases only
+    calls.clear()
+    monkeypatch.setattr(sweep, "run_case", lambda task: (calls.append(task["case"].name), real(task))[1])
+    run_capability(opts, tmp_path, out, progress=False)
+    assert sorted(calls) == sorted(f["task"]["case"] for f in failed) and "intact" not in calls
+    assert "task_failures" not in json.loads((out / "summary.json").read_text())
+    assert not (out / ".study").exists() and len(set(read_table(out / "capability.csv")["case"])) == 3
+
+
+def test_a_failing_intact_case_leaves_no_dnv_output(tmp_path, monkeypatch):
+    """DNV-ST-0111 reads its notation off the intact case: without it the run is an error and writes nothing."""
+    from shipid.capability import sweep
+    from shipid.execute import TaskError
+
+    path = tmp_path / "t.toml"
+    path.write_text(HULL + _thruster("AZ", "azimuth", -60.0, 4e5, "A") + _thruster("BT1", "tunnel", 60.0, 2e5, "B"))
+    real = sweep.run_case
+
+    def broken_intact(task):
+        if task["case"].name == "intact":
+            raise ValueError("boom")
+        return real(task)
+
+    monkeypatch.setattr(sweep, "run_case", broken_intact)
+    out = tmp_path / "out"
+    with pytest.raises(TaskError, match="intact"):
+        run_capability({"thrusters": str(path), "method": "dnv-l1", "failures": True}, tmp_path, out, progress=False)
     assert not out.exists()
 
 

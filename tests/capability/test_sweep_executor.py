@@ -10,7 +10,8 @@ def test_run_tasks_resumes_from_cache(tmp_path):
     keys = [f"k{i}" for i in range(4)]
     first = run_tasks(_square, range(4), cache_dir=tmp_path, keys=keys, progress=False)
     assert [r["y"] for r in first] == [0, 1, 4, 9]
-    (tmp_path / "k2.npz").unlink()                      # as if interrupted before case 2 finished
+    assert sorted(p.name for p in tmp_path.iterdir()) == [f"k{i}.h5" for i in range(4)]
+    (tmp_path / "k2.h5").unlink()                       # as if interrupted before case 2 finished
     calls = []
 
     def counting(x):
@@ -61,3 +62,50 @@ def test_cache_codec_keeps_numpy_arrays():
     back = decode_result(encode_result({"v": a, "i": np.arange(3), "s": np.array(["x", "y"])}))
     assert np.array_equal(back["v"], a, equal_nan=True) and back["v"].dtype == np.float64
     assert back["i"].tolist() == [0, 1, 2] and back["s"].tolist() == ["x", "y"]
+
+
+def test_a_failed_case_is_listed_and_the_study_goes_on(tmp_path, caplog):
+    """One thruster case raises: the others are in the tables, the failure in summary["task_failures"], the
+    store keeps .study/ with its error record, and the rerun computes that case only."""
+    import json
+    import sys
+    from pathlib import Path
+
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+    from execute_helpers import capability_study
+
+    import shipid.capability.sweep as sweep
+    from shipid.capability.pipeline import run_cleanly
+    from shipid.execute import read_study
+
+    study = capability_study(failures="single")
+    names = [c.name for c in study.cases()]
+    victim = names[1]
+    real, calls, tries = sweep.run_case, [], []
+
+    def flaky(task):
+        calls.append(task["case"].name)
+        if task["case"].name == victim:
+            tries.append(1)
+            if len(tries) == 1:                       # fails on its first attempt only
+                raise ArithmeticError("the solver diverged")
+        return real(task)
+
+    out = tmp_path / "out"
+    sweep.run_case = flaky
+    try:
+        with caplog.at_level("WARNING", logger="shipid.execute"):
+            res = run_cleanly(study, None, out, False, out)
+        assert set(res.capability["case"]) == set(names) - {victim}
+        [fail] = res.summary["task_failures"]
+        assert fail["task"]["case"] == victim and fail["error_type"] == "ArithmeticError"
+        assert victim not in [c["case"] for c in res.summary["cases"]] and "the solver diverged" in caplog.text
+        errors = list((out / ".study").glob("*.error.json"))
+        assert len(errors) == 1 and json.loads(errors[0].read_text())["message"] == "the solver diverged"
+        assert [f["key"] for f in read_study(out / "study.h5")["failures"]] == [errors[0].name.split(".")[0]]
+        calls.clear()
+        again = run_cleanly(study, None, out, False, out)
+    finally:
+        sweep.run_case = real
+    assert calls == [victim] and set(again.capability["case"]) == set(names)
+    assert "task_failures" not in again.summary and not (out / ".study").exists()

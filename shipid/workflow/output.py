@@ -1,0 +1,80 @@
+"""Whose output folder is it: a run never mixes its files with an earlier run's.
+
+:func:`claim_output` is the one rule every command that writes a folder follows:
+
+- an absent or empty folder is taken;
+- a folder that holds only an unfinished study's case store (``.study/`` folders, written case by case by
+  :mod:`shipid.execute` and removed when the study finished) is taken too: the same command resumes it;
+- any other non-empty folder is refused (:class:`OutputExistsError`, exit status 2) unless ``overwrite``:
+  then the old folder is moved aside, the run writes a new one, and the old one is deleted only when the run
+  succeeded (a failed run puts it back as it was).
+"""
+from __future__ import annotations
+
+import contextlib
+import os
+import shutil
+import tempfile
+from pathlib import Path
+
+from shipid.errors import InputError
+
+__all__ = ["OutputExistsError", "claim_output", "check_output", "output_state", "RESUMABLE"]
+
+RESUMABLE = (".study", ".cases")
+"""Folders of an unfinished study's finished cases (``.cases``: the store of shipid ≤ 0.1's capability sweep)."""
+
+
+class OutputExistsError(InputError):
+    """The output folder holds an earlier run's files."""
+
+
+def output_state(folder: str | os.PathLike) -> str:
+    """"absent", "empty", "resumable" (only unfinished studies' stores) or "used" (anything else)."""
+    folder = Path(folder)
+    if not folder.exists():
+        return "absent"
+    if not folder.is_dir():
+        return "used"
+    files = [p for p in folder.rglob("*") if not p.is_dir()]
+    if not files:
+        return "empty"
+    if all(any(part in RESUMABLE for part in p.relative_to(folder).parts[:-1]) for p in files):
+        return "resumable"
+    return "used"
+
+
+def check_output(folder: str | os.PathLike, overwrite: bool = False, option: str = "--output") -> str:
+    """Raise :class:`OutputExistsError` now if :func:`claim_output` would refuse ``folder``; returns its state.
+    (A command checks before its long work, and claims when it writes.)"""
+    folder = Path(folder)
+    state = output_state(folder)
+    if state == "used" and not folder.is_dir():
+        raise OutputExistsError(f"{folder} exists and is not a folder", column=option, expected="a folder path (or a new name)")
+    if state == "used" and not overwrite:
+        raise OutputExistsError(f"the output folder {folder} already holds the files of an earlier run", column=option,
+                                expected="a new or empty folder, or --overwrite to replace that one whole")
+    return state
+
+
+@contextlib.contextmanager
+def claim_output(folder: str | os.PathLike, overwrite: bool = False, option: str = "--output"):
+    """Hold ``folder`` for one run (see the module docstring); yields its path."""
+    folder = Path(folder)
+    state = check_output(folder, overwrite, option)
+    aside = None
+    if state == "used":
+        folder.parent.mkdir(parents=True, exist_ok=True)
+        aside = Path(tempfile.mkdtemp(prefix=f".{folder.name}.old.", dir=folder.parent))
+        os.replace(folder, aside / folder.name)
+    try:
+        yield folder
+    except BaseException:
+        if aside is not None:
+            # the earlier run's folder comes back whole, without this run's partial files
+            shutil.rmtree(folder, ignore_errors=True)
+            os.replace(aside / folder.name, folder)
+            shutil.rmtree(aside, ignore_errors=True)
+        raise
+    if aside is not None:
+        shutil.rmtree(aside, ignore_errors=True)

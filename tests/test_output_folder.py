@@ -1,0 +1,61 @@
+"""The output-folder rule (shipid.workflow.output): a run never mixes its files with an earlier run's."""
+from __future__ import annotations
+
+import pytest
+
+from shipid.workflow.output import OutputExistsError, claim_output, output_state
+
+
+def test_states(tmp_path):
+    assert output_state(tmp_path / "new") == "absent"
+    (tmp_path / "empty").mkdir()
+    assert output_state(tmp_path / "empty") == "empty"
+    study = tmp_path / "unfinished" / "cppp" / ".study"
+    study.mkdir(parents=True)
+    (study / "abc.h5").write_bytes(b"x")
+    assert output_state(tmp_path / "unfinished") == "resumable"
+    (tmp_path / "unfinished" / "cppp" / "report.html").write_text("done")
+    assert output_state(tmp_path / "unfinished") == "used"
+
+
+def test_a_used_folder_is_refused_and_kept(tmp_path):
+    out = tmp_path / "out"
+    out.mkdir()
+    (out / "old.csv").write_text("1")
+    with pytest.raises(OutputExistsError, match="--overwrite") as err:
+        with claim_output(out):
+            raise AssertionError("must not run")
+    assert err.value.column == "--output" and (out / "old.csv").read_text() == "1"
+
+
+def test_overwrite_replaces_the_folder_whole_only_when_the_run_succeeds(tmp_path):
+    out = tmp_path / "out"
+    out.mkdir()
+    (out / "old.csv").write_text("1")
+    with pytest.raises(RuntimeError):
+        with claim_output(out, overwrite=True):
+            assert not out.exists()
+            out.mkdir()
+            (out / "half.csv").write_text("partial")
+            raise RuntimeError("the run failed")
+    assert sorted(p.name for p in out.iterdir()) == ["old.csv"]          # the earlier run, as it was
+    with claim_output(out, overwrite=True):
+        out.mkdir()
+        (out / "new.csv").write_text("2")
+    assert sorted(p.name for p in out.iterdir()) == ["new.csv"]
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["out"]            # nothing left aside
+
+
+def test_an_unfinished_study_is_resumed_not_refused(tmp_path):
+    out = tmp_path / "out"
+    (out / ".study").mkdir(parents=True)
+    (out / ".study" / "k.h5").write_bytes(b"x")
+    with claim_output(out) as folder:
+        assert (folder / ".study" / "k.h5").exists()
+
+
+def test_a_file_in_the_way_is_refused(tmp_path):
+    (tmp_path / "out").write_text("not a folder")
+    with pytest.raises(OutputExistsError, match="not a folder"):
+        with claim_output(tmp_path / "out", overwrite=True):
+            pass
