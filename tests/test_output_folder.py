@@ -59,3 +59,22 @@ def test_a_file_in_the_way_is_refused(tmp_path):
     with pytest.raises(OutputExistsError, match="not a folder"):
         with claim_output(tmp_path / "out", overwrite=True):
             pass
+
+
+def test_overwrite_carries_the_case_stores_of_a_partly_failed_study(tmp_path):
+    """A study some of whose cases failed keeps its ``.study/`` beside its outputs; rerunning it with
+    --overwrite must not throw the finished cases away (they are keyed on their inputs)."""
+    out = tmp_path / "out"
+    (out / "cppp" / ".study").mkdir(parents=True)
+    (out / "cppp" / ".study" / "k.h5").write_bytes(b"case")
+    (out / "cppp" / "report.html").write_text("old")
+    with pytest.raises(RuntimeError):
+        with claim_output(out, overwrite=True) as folder:
+            assert (folder / "cppp" / ".study" / "k.h5").read_bytes() == b"case"
+            assert not (folder / "cppp" / "report.html").exists()
+            raise RuntimeError("the run failed")
+    assert (out / "cppp" / "report.html").read_text() == "old" and (out / "cppp" / ".study" / "k.h5").exists()
+    with claim_output(out, overwrite=True) as folder:
+        (folder / "cppp" / "report.html").write_text("new")
+    assert (out / "cppp" / "report.html").read_text() == "new" and (out / "cppp" / ".study" / "k.h5").exists()
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["out"]

@@ -36,6 +36,7 @@ class DemoSection:
         output folder or absolute inside it.
     links : (label, path) of the stage's full report.html and data files, under the output folder.
     status : "ok", "skipped", "failed" or "missing" (the stage left no results); note : why, for the reader.
+    warnings : what the stage warned about (texts), listed under a fold so that the numbers stay readable.
     """
 
     title: str
@@ -45,6 +46,7 @@ class DemoSection:
     links: list = field(default_factory=list)
     status: str = "ok"
     note: str = ""
+    warnings: list = field(default_factory=list)
 
     def __post_init__(self):
         if self.status not in _STATUS:
@@ -149,6 +151,11 @@ def write_demo_report(out_dir: Path, sections: list, title: str = "shipid demo",
                 body.linked_image(href, caption, alt=caption or Path(path).stem.replace("_", " "))
             else:
                 body.note(f"Figure {Path(path).name} was not written.")
+        if section.warnings:
+            n = len(section.warnings)
+            items = "".join(f"<li>{html.escape(str(w))}</li>" for w in section.warnings)
+            body.raw(f'<details class="warnings"><summary>{n} warning{"s" if n > 1 else ""}</summary>'
+                     f"<ul>{items}</ul></details>")
         links = _links_markup(out_dir, section.links)
         if links:
             body.raw(links)

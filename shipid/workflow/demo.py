@@ -22,7 +22,7 @@ def _numbers(res) -> list:
     if res.kind == "fit":
         rows.append(("Model, estimator", f"{s.get('model')}, {s.get('estimator')}", ""))
         rows.append(("In-sample R² per DOF", _r2(s.get("metrics", {})), "–"))
-        rows.append(("Warnings", str(len(s.get("warnings") or [])), "count"))
+        rows.append(("Warnings", str(len(s.get("warnings") or [])), ""))
     elif res.kind == "compare":
         rows.append(("Validation", str(s.get("scheme")), ""))
         for model, metrics in (s.get("heldout") or {}).items():
@@ -47,15 +47,34 @@ def _numbers(res) -> list:
     elif res.kind == "manoeuvre":
         rows.append(("Manoeuvre", str(s.get("label")), ""))
         for key, value in (s.get("metrics") or {}).items():
-            if isinstance(value, (int, float)) and len(rows) < 7:
-                rows.append((key.replace("_", " "), f"{value:.4g}", ""))
+            if isinstance(value, (int, float)) and not isinstance(value, bool) and len(rows) < 7:
+                rows.append(_labelled(key, value))
     elif res.kind == "mooring":
-        for mode, m in (s.get("modes") or {}).items():
-            row = m.get("table3") or {}
-            values = ", ".join(f"{k} {v:.4g}" for k, v in row.items() if isinstance(v, (int, float)))
-            rows.append((f"Table 3, {mode}", values, ""))
+        modes = {mode: m.get("table3") or {} for mode, m in (s.get("modes") or {}).items()}
+        keys = [k for k in next(iter(modes.values()), {}) if all(isinstance(t.get(k), (int, float)) for t in modes.values())]
+        for key in keys:
+            label, _, unit = _labelled(key, 0.0)
+            rows.append((f"{label} ({' / '.join(modes)})", " / ".join(f"{t[key]:.4g}" for t in modes.values()), unit))
     rows.append(("Wall time", f"{res.seconds:.1f}", "s"))
     return rows
+
+
+_UNIT_SUFFIXES = {"_deg": "deg", "_s": "s", "_m": "m", "_kn": "kn", "_mps": "m/s", "_m_s": "m/s", "_kg": "kg",
+                  "_kw": "kW", "_kwh": "kWh", "_mwh": "MWh", "_t": "t", "_usd": "USD"}
+"""Result keys end in their unit (the project's naming rule for JSON results)."""
+_LABELS = {"holds_until_hs": "Holds until Hs", "mdo": "MDO fuel", "co2": "CO₂", "nox": "NOₓ", "cost": "Cost", "energy": "Energy"}
+
+
+def _labelled(key: str, value) -> tuple:
+    """(human label, value, unit) of a result key whose unit is its suffix (``overshoot_1_deg`` -> overshoot 1, deg)."""
+    for suffix in sorted(_UNIT_SUFFIXES, key=len, reverse=True):
+        if key.lower().endswith(suffix) and len(key) > len(suffix):
+            key, unit = key[: -len(suffix)], _UNIT_SUFFIXES[suffix]
+            break
+    else:
+        unit = ""
+    label = _LABELS.get(key.lower(), key.replace("_", " "))
+    return (label[:1].upper() + label[1:], f"{value:.4g}", unit)
 
 
 def stage_section(res, out_dir: Path) -> dict:
@@ -74,7 +93,8 @@ def stage_section(res, out_dir: Path) -> dict:
                 links.append((f"{key}: {Path(path).name}", Path(path)))
     rel = lambda p: Path(p).resolve().relative_to(Path(out_dir).resolve()).as_posix()   # noqa: E731
     return {"title": f"{res.name} ({res.kind})", "text": _TEXT.get(res.kind, ""), "numbers": _numbers(res),
-            "figures": [rel(p) for p in figures[:3]], "links": [(label, rel(p)) for label, p in links]}
+            "figures": [rel(p) for p in figures[:3]], "links": [(label, rel(p)) for label, p in links],
+            "warnings": [str(w) for w in (res.summary.get("warnings") or [])] if res.kind == "fit" else []}
 
 
 _TEXT = {

@@ -7,7 +7,9 @@
   :mod:`shipid.execute` and removed when the study finished) is taken too: the same command resumes it;
 - any other non-empty folder is refused (:class:`OutputExistsError`, exit status 2) unless ``overwrite``:
   then the old folder is moved aside, the run writes a new one, and the old one is deleted only when the run
-  succeeded (a failed run puts it back as it was).
+  succeeded (a failed run puts it back as it was).  The old folder's case stores (``.study/``, kept by a
+  study some of whose cases failed) are copied into the new one: their entries are keyed on the inputs and
+  settings of each case, so the rerun loads the finished cases and computes only the rest.
 """
 from __future__ import annotations
 
@@ -67,6 +69,7 @@ def claim_output(folder: str | os.PathLike, overwrite: bool = False, option: str
         folder.parent.mkdir(parents=True, exist_ok=True)
         aside = Path(tempfile.mkdtemp(prefix=f".{folder.name}.old.", dir=folder.parent))
         os.replace(folder, aside / folder.name)
+        _carry_case_stores(aside / folder.name, folder)
     try:
         yield folder
     except BaseException:
@@ -78,3 +81,11 @@ def claim_output(folder: str | os.PathLike, overwrite: bool = False, option: str
         raise
     if aside is not None:
         shutil.rmtree(aside, ignore_errors=True)
+
+
+def _carry_case_stores(old: Path, new: Path) -> None:
+    """Copy every case-store folder (:data:`RESUMABLE`) of ``old`` to the same place under ``new``."""
+    for store in sorted(p for p in old.rglob("*") if p.is_dir() and p.name in RESUMABLE):
+        if any(part in RESUMABLE for part in store.relative_to(old).parts[:-1]):
+            continue                              # inside a store already copied
+        shutil.copytree(store, new / store.relative_to(old))

@@ -55,3 +55,36 @@ def test_cli_user_errors_leave_no_output(tmp_path):
     sub = argparse.ArgumentParser(prog="shipid").add_subparsers()
     text = cli.register(sub).format_help()
     assert "examples:" in text and "--surrogate" in text and "FROM, clockwise from the bow" in text
+
+
+def test_rerun_with_overwrite_computes_only_the_failed_cases(tmp_path, monkeypatch):
+    """A run whose failure cases raised exits 0 with them listed and keeps their store; the rerun (refused
+    without --overwrite) computes those cases only and ends with the full tables."""
+    from shipid.capability import sweep
+
+    real = sweep.run_case
+    calls, broken = [], [True]
+
+    def flaky(task):
+        calls.append(task["case"].name)
+        if task["case"].name != "intact" and broken[0]:
+            raise ValueError("boom")
+        return real(task)
+
+    monkeypatch.setattr(sweep, "run_case", flaky)
+    out = tmp_path / "out"
+    argv = ["capability", "--thrusters", str(CONTAINER_THRUSTERS), "--method", "cppp", "--current", "0",
+            "--step", "90", "--failures", "single", "-o", str(out)]
+    args = _parser().parse_args(argv)
+    assert args.func(args) == 0
+    failed = {c for c in calls if c != "intact"}
+    assert failed and (out / ".study").is_dir() and set(read_table(out / "capability.csv")["case"]) == {"intact"}
+    calls.clear()
+    broken[0] = False
+    args = _parser().parse_args(argv)
+    with pytest.raises(InputError, match="--overwrite"):
+        args.func(args)
+    args = _parser().parse_args(argv + ["--overwrite"])
+    assert args.func(args) == 0
+    assert set(calls) == failed and not (out / ".study").exists()
+    assert set(read_table(out / "capability.csv")["case"]) == failed | {"intact"}
