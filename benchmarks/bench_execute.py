@@ -11,9 +11,13 @@ All three paths run warm: the simulator is built in this process before the loca
 workers inherit it, as in ``run_dp``), and the Dask workers build theirs in a warm-up of 2 tasks.  Figures:
 
 - ``jobs2_vs_jobs1_speedup``: wall time with jobs=1 over wall time with jobs=2 (target ≥ 1.8 on 2 free cores);
-- ``dask_overhead_pct_per_task``: (Dask wall − local-pool wall) / local-pool wall × 100, the cluster warm
-  (its workers have imported shipid and built the simulator once, as a running cluster would have);
-  ``dask_cold_overhead_pct`` includes that first import and build;
+- ``dask_overhead_pct_per_task``: what a task costs on Dask beyond its compute against what it costs in the
+  local pool, each path's cost being its wall time × 2 workers / the sum of its tasks' own wall times
+  (measured inside the tasks, in the same run: the shared machine's speed drifts between runs by more than
+  the overhead being measured); the cluster warm (its workers have imported shipid and built the simulator
+  once, as a running cluster would have);
+- ``dask_wall_overhead_pct``: the plain (Dask wall − local-pool wall) / local-pool wall × 100, and
+  ``dask_cold_overhead_pct`` the same with the workers' first import and build;
 - ``task_s`` (mean task wall time in-process), ``tasks``, the wall times, and the load average before the runs
   (the machine may be shared: a load above the number of cores slows the parallel runs).
 
@@ -40,14 +44,26 @@ def _options():
 
 
 def _calibrate(opts, base, seconds: float) -> float:
-    """A sweep duration (s, whole minutes) for which one simulation takes about ``seconds`` here."""
+    """A sweep duration (s, whole minutes) for which one simulation takes about ``seconds`` here: the wall
+    time of a simulation is a fixed cost (its set-up and start-up phase) plus a cost per simulated second,
+    both measured (the fastest of 3 runs of 600 s and of 1800 s), as the mean over 4 headings (the cost
+    depends on the heading: head-on takes twice the mean here)."""
     from shipid.dp.studies import heading_sweep_tasks
 
     heading_sweep_tasks(opts, base, [0.0], 60.0)                      # build the simulator and its loop
-    t0 = time.perf_counter()
-    heading_sweep_tasks(opts, base, [0.0], 600.0)
-    per_600 = time.perf_counter() - t0
-    return float(max(60.0, 60.0 * round(600.0 * seconds / per_600 / 60.0)))
+
+    def wall(duration):
+        times = []
+        for _ in range(3):
+            t0 = time.perf_counter()
+            heading_sweep_tasks(opts, base, [0.0, 90.0, 180.0, 270.0], duration)
+            times.append((time.perf_counter() - t0) / 4.0)
+        return min(times)
+
+    short, long = wall(600.0), wall(1800.0)
+    per_second = max((long - short) / 1200.0, 1e-9)
+    fixed = max(short - 600.0 * per_second, 0.0)
+    return float(max(60.0, 60.0 * round((seconds - fixed) / per_second / 60.0)))
 
 
 def _timed(opts, base, headings, duration, **where) -> tuple[float, object]:
@@ -91,13 +107,24 @@ def main():
     cold_total = cold + wall_d * (args.tasks - 2) / args.tasks
     overhead = 100.0 * (wall_d / wall2 - 1.0)
     overhead_cold = 100.0 * (cold_total / wall2 - 1.0)
+    # The machine's speed drifts between the runs (a shared host: identical tasks differ by 10-40 % minutes
+    # apart), so each path is also judged against its own tasks' compute, measured inside the tasks in the
+    # same run: cost = wall x workers / sum of task wall times; the Dask overhead per task is the ratio of the
+    # two paths' costs.
+    cost2 = wall2 * 2 / two.timing["task_wall_s"]
+    cost_d = wall_d * 2 / dsk.timing["task_wall_s"]
+    overhead_norm = 100.0 * (cost_d / cost2 - 1.0)
     same_dask = json.dumps(one.stats, sort_keys=True) == json.dumps(dsk.stats, sort_keys=True)
     print(f"Dask LocalCluster 2 w.   {wall_d:8.2f} s   overhead vs local pool {overhead:+.1f} % (warm), "
           f"{overhead_cold:+.1f} % with the workers' first import and build ({cold:.2f} s for 2 tasks)")
+    print(f"against each run's own task compute: local pool {100 * (cost2 - 1):+.1f} %, Dask {100 * (cost_d - 1):+.1f} %; "
+          f"Dask per-task overhead vs local {overhead_norm:+.1f} % (mean task {dsk.timing['task_wall_s'] / args.tasks:.2f} s "
+          f"on Dask, {two.timing['task_wall_s'] / args.tasks:.2f} s in the pool)")
     print(f"same bits: local pool {same_local}, Dask {same_dask}; load average after {os.getloadavg()[0]:.2f}")
-    record("execute", {"jobs2_vs_jobs1_speedup": wall1 / wall2, "dask_overhead_pct_per_task": overhead,
-                       "dask_cold_overhead_pct": overhead_cold, "task_s": task_s, "tasks": args.tasks,
-                       "sweep_duration_s": duration, "jobs1_wall_s": wall1, "jobs2_wall_s": wall2,
+    record("execute", {"jobs2_vs_jobs1_speedup": wall1 / wall2, "dask_overhead_pct_per_task": overhead_norm,
+                       "dask_wall_overhead_pct": overhead, "dask_cold_overhead_pct": overhead_cold,
+                       "pool_cost_over_compute": cost2, "dask_cost_over_compute": cost_d, "task_s": task_s,
+                       "tasks": args.tasks, "sweep_duration_s": duration, "jobs1_wall_s": wall1, "jobs2_wall_s": wall2,
                        "dask_wall_s": wall_d, "load_average_before": load[0], "same_bits": same_local and same_dask})
 
 

@@ -183,8 +183,9 @@ def share_simulator(opts: dict, base_dir, sim) -> None:
 def heading_task(task: dict) -> dict:
     """One heading of a sweep, from plain data: ``task`` = {"options": validated [dp] options, "base_dir": str,
     "heading": set-point heading (deg), "duration": s, "seed": int}.  Returns {"stats": the run's statistics
-    (plain data, lengths in m, angles in deg), "steps": control steps simulated}.  Everything random comes
-    from the task's seed, so the bits do not depend on the process it runs in."""
+    (plain data, lengths in m, angles in deg), "steps": control steps simulated, "wall_s": the simulation's
+    wall time in the process that ran it}.  Everything random comes from the task's seed, so the bits of the
+    statistics do not depend on the process it runs in."""
     from shipid.dp.pipeline import scenario_from_options
     from shipid.execute import single_threaded_blas
 
@@ -192,9 +193,10 @@ def heading_task(task: dict) -> dict:
     sim = _simulator(opts, base_dir)
     base = scenario_from_options({**opts, "duration": float(task["duration"]), "seed": int(task["seed"])},
                                  sim.thrusters.names)
+    t0 = time.perf_counter()
     with single_threaded_blas():
         run = sim.run(_rotated(base, float(task["heading"])))
-    return {"stats": run.stats, "steps": int(run.timing["steps"])}
+    return {"stats": run.stats, "steps": int(run.timing["steps"]), "wall_s": time.perf_counter() - t0}
 
 
 def _plain_options(opts: dict) -> dict:
@@ -250,7 +252,10 @@ def heading_sweep_tasks(opts: dict, base_dir, headings_deg, duration: float, *, 
     hs = np.asarray([h for h, _ in ok], float)
     off = [h for h, s in zip(hs, stats) if s["drift_off"] or s["persistent_saturation"]]
     ref = float(plain_opts.get("heading", 0.0))
-    timing = {"wall_s": wall, "simulated_s": simulated, "real_time_factor": simulated / wall if wall > 0 else None}
+    # task_wall_s: the simulations' own wall time summed over headings (a stored heading counts what it took
+    # when it ran); wall_s against it is what running them cost beyond the simulations
+    timing = {"wall_s": wall, "simulated_s": simulated, "real_time_factor": simulated / wall if wall > 0 else None,
+              "task_wall_s": sum(float(r.get("wall_s", 0.0)) for _, r in ok)}
     return SweepResult(hs, stats, float(min(off, key=lambda h: abs(h - ref))) if off else None, timing,
                        failures_of(results))
 
