@@ -17,9 +17,13 @@ $(STAMP): pyproject.toml
 demo: $(STAMP)
 	$(VENV)/bin/shipid demo --overwrite
 
-# regenerate the bundled vessel files in models/ from datasets/ (a file whose fit did not change is left as it is)
+# regenerate the bundled vessel files in models/ from datasets/, then the container's capability surrogate from
+# the regenerated vessel file (a file whose numbers did not change is left as it is)
 models: $(STAMP)
-	$(VENV)/bin/shipid run pipelines/demo.toml --stages fit --export --overwrite -o out/models
+	$(VENV)/bin/shipid run pipelines/demo.toml --stages fit --export --overwrite -o out/models/fits
+	$(VENV)/bin/shipid run pipelines/capability_container.toml --overwrite -o out/models/capability
+	$(PY) -c "from shipid.capability.surrogate import Surrogate as S; \
+	S.load('out/models/capability/cppp/surrogate.json').save('models/container_son_nomoto_lagrangian.surrogate.json')"
 
 test: $(STAMP)
 	$(PY) -m pytest -q -n 2

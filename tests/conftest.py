@@ -38,7 +38,7 @@ def mariner_campaign():
 def fitted_container_vessels(container_campaign, tmp_path_factory):
     """kind -> path of a vessel file fitted here from the bundled container campaign, as `shipid demo` fits
     it (default model options and estimator): tests of what uses a vessel file check today's fit, not the
-    committed models/*.vessel.json, which only a `shipid demo` run refreshes."""
+    committed models/*.vessel.json, which only `make models` refreshes."""
     from shipid.identify import fit_model
     from shipid.models import model_for_campaign
 

@@ -21,7 +21,7 @@
     wave_offset_deg = 0.0                   # waves / current from another direction than the wind
     current_offset_deg = 0.0
     tol = 0.01                              # m/s on the limiting wind
-    surrogate = false                       # train the MLP (saved next to the vessel file)
+    surrogate = false                       # train the MLP (OUT/surrogate.json)
     scheduler = ""                          # Dask address; default in-process
     force = false                           # accept a [hull] that disagrees with the vessel file by > 5 % and
                                             # thrusters outside |x| ≤ 0.6 L, |y| ≤ 0.6 B (recorded, not silent)

@@ -56,7 +56,7 @@ def register(subparsers) -> argparse.ArgumentParser:
                    help="current loads: the vessel's identified model (default with a vessel) or DNV's formula")
     p.add_argument("--drift", choices=["paper", "paper-regular", "dnv"], default="paper", help="wave drift formula (cppp)")
     p.add_argument("--tol", type=float, default=0.01, help="tolerance on the limiting wind, m/s")
-    p.add_argument("--train-surrogate", action="store_true", help="train the MLP surrogate (saved next to the vessel file)")
+    p.add_argument("--train-surrogate", action="store_true", help="train the MLP surrogate (written to OUT/surrogate.json)")
     p.add_argument("--surrogate", metavar="FILE", help="answer --query from a trained surrogate instead of computing")
     p.add_argument("--query", metavar="HS,CURRENT,DIR", help="with --surrogate: Hs (m), current (m/s), direction (deg)")
     add_output_options(p, execution=True)

@@ -332,7 +332,9 @@ class AutoLS(Estimator):
             self.released_[problem.pmap.free[j]] = float(max(cost.values()) - max(cost_j.values()))
             released.append(j)
             cost = cost_j
-        self.cost_ = {d: float(c) for d, c in cost.items()}
+        # a rise below 1e-12 of the RSS (negative ones included: the bounded fit cannot beat OLS) is the
+        # round-off of the RSS difference, not a cost: recorded as 0 so a refit writes the same number
+        self.cost_ = {d: round(max(float(c), 0.0), 12) for d, c in cost.items()}
         if not _active(x, lo, hi).any():
             return self._adopt(ols, problem, "ols")
         constrained = ConstrainedLS(signs=False, solver=self.solver)

@@ -21,6 +21,7 @@ kind           keys (paths relative to the pipeline file; ``{ from = "STAGE" }``
 from __future__ import annotations
 
 import json
+import os
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -171,8 +172,10 @@ def run_stage(name: str, kind: str, options: dict, base: Path, out: Path, file, 
 
 
 def _path(base: Path, value) -> Path:
+    """``value`` relative to the pipeline's folder, ``..`` collapsed (``pipelines/../datasets/x`` is recorded
+    in a vessel file's provenance as ``datasets/x``, the path a user would type)."""
     p = Path(value)
-    return p if p.is_absolute() else base / p
+    return p if p.is_absolute() else Path(os.path.normpath(base / p))
 
 
 def _run_fit(name, options, base, out, file, export=False, **_):

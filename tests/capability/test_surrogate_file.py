@@ -69,3 +69,20 @@ def test_pipeline_surrogate_records_its_study_and_times_in_summary(tmp_path):
     assert len(study["thrusters_sha256"]) == 64 and study["hull"]["L"] > 0
     assert "Dnv" in study["wind_model"] and study["current_model"] == "DnvCurrent" and "fixed Hs" in study["sea"]
     assert "train_seconds" not in meta
+
+
+def test_a_surrogate_run_writes_nothing_beside_its_vessel_file(tmp_path, fitted_container_vessels):
+    """The surrogate goes to the output folder (summary.json names it); the vessel's folder is left as it was
+    (a run of pipelines/capability_container.toml must not rewrite the tracked models/ folder)."""
+    import shutil
+
+    vessels = tmp_path / "vessels"
+    vessels.mkdir()
+    vessel = shutil.copy(fitted_container_vessels["lagrangian"], vessels / "c.vessel.json")
+    out = tmp_path / "out"
+    run_capability({"vessel": str(vessel), "thrusters": str(CONTAINER_THRUSTERS), "step_deg": 90.0,
+                    "currents": [0.0], "surrogate": True, "surrogate_hs": [0.0, 2.0],
+                    "surrogate_currents": [0.0], "surrogate_step_deg": 90.0}, tmp_path, out, progress=False)
+    assert sorted(p.name for p in vessels.iterdir()) == ["c.vessel.json"]
+    assert json.loads((out / "summary.json").read_text())["surrogate_file"] == str(out / "surrogate.json")
+    Surrogate.load(out / "surrogate.json")
