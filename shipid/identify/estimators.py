@@ -360,12 +360,14 @@ class AutoLS(Estimator):
                              f"{n} held at 0 (least squares gave {self.violations_[n]:+.3g})" if n in self.violations_
                              else f"{n} held at 0" for n in self.active_))
         if self.released_:
-            kept = ", ".join(f"{n} = {self.violations_[n]:+.3g} (holding it: +{100 * c:.3g} %)" if n in self.violations_
-                             else f"{n} (holding it: +{100 * c:.3g} %)" for n, c in self.released_.items())
+            # released_ is each release's share: what it took off the worst DOF's rise, the others held
+            kept = ", ".join(f"{n} = {self.violations_[n]:+.3g} (its release took {100 * c:.3g} % off)" if n in self.violations_
+                             else f"{n} (its release took {100 * c:.3g} % off)" for n, c in self.released_.items())
             warned.append("least squares gives these coefficients the wrong physical sign and the data hold to it "
-                          "(holding the sign would raise a DOF's residual sum of squares by more than "
-                          f"{100 * self.tolerance:.2g} %), so the fitted value is kept: {kept}. A correlated term may "
-                          "be compensating it; the constrained estimator imposes it anyway.")
+                          "(holding every physical sign would raise a DOF's residual sum of squares by more than "
+                          f"{100 * self.tolerance:.2g} %; the signs were released one at a time, the most costly "
+                          f"first, until the rise was below that), so their fitted values are kept: {kept}. A "
+                          "correlated term may be compensating; the constrained estimator imposes every sign anyway.")
         if getattr(self, "status_", None) == "optimal_inaccurate":
             warned.append(_INACCURATE)
         return {"warnings": warned, "notes": notes}
