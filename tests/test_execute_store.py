@@ -15,7 +15,8 @@ def _value(seed=3):
                      "k": list(range(40)), "ok": [bool(i % 2) for i in range(40)], "name": ["BT1", "AZ,2", "ü"] * 7,
                      "mixed": [1, 2.5] * 10},
             "arr": rng.normal(size=(3, 4)), "ints": np.arange(5, dtype=np.int32), "flags": np.array([True, False]),
-            "text": np.array(["a", "long text"], dtype="U12"), "empty": np.zeros(0), "scalar": np.float64(2.5)}
+            "text": np.array(["a", "long text"], dtype="U12"), "empty": np.zeros(0), "scalar": np.float64(2.5),
+            "empty_text": np.zeros((0, 3), dtype="U4"), "text_grid": np.array([["a", "b"], ["c", "d"]])}
 
 
 def _same(a, b):
@@ -113,3 +114,19 @@ def test_on_error_raise_and_bad_arguments(tmp_path):
     with pytest.raises(InputError, match="jobs"):
         run_tasks(_fails_on_two, range(2), jobs=0, progress=False)
     assert not any(tmp_path.iterdir())                        # nothing written by the refused calls
+
+
+def _complex_on_odd(i):
+    return {"i": i, "z": np.array([1j])} if i % 2 else {"i": i}
+
+
+def test_a_result_the_store_cannot_hold_fails_its_case_not_the_study(tmp_path):
+    """Complex numbers have no place in the store: that case is a failure (recorded, retried on the next run),
+    the other cases are stored and returned."""
+    store = StudyStore(tmp_path)
+    results = run_tasks(_complex_on_odd, [0, 1, 2, 3], keys=[f"k{i}" for i in range(4)], store=store, progress=False)
+    assert [r["i"] for r in results if not isinstance(r, TaskFailure)] == [0, 2]
+    lost = [r for r in results if isinstance(r, TaskFailure)]
+    assert [f.index for f in lost] == [1, 3] and {f.error_type for f in lost} == {"ResultNotStorable"}
+    assert "complex" in lost[0].message
+    assert all(store.load(f"k{i}")[0] for i in (0, 2)) and not any(store.load(f"k{i}")[0] for i in (1, 3))

@@ -78,3 +78,26 @@ def test_overwrite_carries_the_case_stores_of_a_partly_failed_study(tmp_path):
         (folder / "cppp" / "report.html").write_text("new")
     assert (out / "cppp" / "report.html").read_text() == "new" and (out / "cppp" / ".study" / "k.h5").exists()
     assert sorted(p.name for p in tmp_path.iterdir()) == ["out"]
+
+
+def test_an_interrupted_overwrite_keeps_the_cases_it_finished(tmp_path):
+    out = tmp_path / "out"
+    (out / ".study").mkdir(parents=True)
+    (out / ".study" / "old.h5").write_bytes(b"old case")
+    (out / "report.html").write_text("old")
+    with pytest.raises(KeyboardInterrupt):
+        with claim_output(out, overwrite=True) as folder:
+            (folder / ".study" / "new.h5").write_bytes(b"finished before the interruption")
+            (folder / "partial.csv").write_text("half")
+            raise KeyboardInterrupt
+    assert (out / "report.html").read_text() == "old" and not (out / "partial.csv").exists()
+    assert sorted(p.name for p in (out / ".study").iterdir()) == ["new.h5", "old.h5"]
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["out"]
+
+
+def test_a_killed_write_leftover_does_not_make_a_folder_used(tmp_path):
+    study = tmp_path / "out" / ".study"
+    study.mkdir(parents=True)
+    (study / "k.h5").write_bytes(b"x")
+    (tmp_path / "out" / ".study.h5.abc123.tmp").write_bytes(b"half-written")
+    assert output_state(tmp_path / "out") == "resumable"

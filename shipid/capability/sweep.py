@@ -306,17 +306,39 @@ def _file_hash(path) -> str | None:
 
 
 def _env_settings(env) -> dict:
-    """repr of every environment / load setting; a model built from a vessel file is keyed by that file's hash."""
-    from dataclasses import fields, is_dataclass
+    """An exact text of every environment / load setting (floats to the bit, arrays by their bytes); a model
+    built from a vessel file is keyed by that file's hash."""
+    from dataclasses import fields
 
     out = {}
     for f in fields(env):
         value = getattr(env, f.name)
-        if value is None or isinstance(value, (str, int, float, bool)) or is_dataclass(value):
-            out[f.name] = repr(value)
-        else:                                  # e.g. ModelCurrent: holds a vessel object (its file is hashed)
-            out[f.name] = type(value).__name__
+        out[f.name] = _exact(value)
     return out
+
+
+def _exact(value):
+    """``value`` as JSON-able text that changes with any bit of it (``repr`` rounds floats in numpy arrays to 8
+    digits and summarises long ones)."""
+    import hashlib
+    from dataclasses import fields, is_dataclass
+
+    if value is None or isinstance(value, (str, bool, int)):
+        return repr(value)
+    if isinstance(value, float):
+        return float(value).hex()
+    if isinstance(value, np.generic):
+        return f"{value.dtype.str}:{value.tobytes().hex()}"
+    if isinstance(value, np.ndarray):
+        data = np.ascontiguousarray(value)
+        return f"{data.dtype.str}{data.shape}:{hashlib.sha256(data.tobytes()).hexdigest()}"
+    if isinstance(value, (list, tuple)):
+        return [_exact(v) for v in value]
+    if isinstance(value, dict):
+        return {str(k): _exact(v) for k, v in sorted(value.items(), key=lambda kv: str(kv[0]))}
+    if is_dataclass(value):
+        return {"type": type(value).__name__, **{f.name: _exact(getattr(value, f.name)) for f in fields(value)}}
+    return type(value).__name__                # e.g. ModelCurrent: holds a vessel object (its file is hashed)
 
 
 def _solver_code_hash() -> str:
@@ -330,7 +352,7 @@ def _solver_code_hash() -> str:
     base = Path(shipid.__file__).resolve().parent
     h = hashlib.sha256()
     for rel in ("capability/sweep.py", "capability/exits.py", "capability/dnv_l1.py", "thrusters/path_limit.py",
-                "thrusters/convex_pieces.py", "thrusters/regions.py", "thrusters/cases.py", "thrusters/dnv.py"):
+                "thrusters/path_kernel.py", "thrusters/convex_pieces.py", "thrusters/regions.py", "thrusters/cases.py", "thrusters/dnv.py"):
         try:
             h.update((base / rel).read_bytes())
         except OSError:

@@ -154,16 +154,25 @@ def heading_sweep(sim, base: DPScenario, headings_deg, progress=None) -> SweepRe
     return SweepResult(headings, stats, float(min(off, key=lambda h: abs(h - base.heading_deg))) if off else None, timing)
 
 
-_SIMULATORS: dict = {}          # per process: task_key of (options, base_dir) -> DPSimulator
+_SIMULATORS: dict = {}          # per process: task_key of (options, base_dir, input file hashes) -> DPSimulator
 
 
-def _simulator(opts: dict, base_dir: str):
-    """The simulator of ``opts`` (plain options, see :func:`_plain_options`) in this process, built once per
-    options (a sweep's headings share it, and its compiled loops)."""
-    from shipid.dp.pipeline import simulator_from_options
+def _simulator_key(opts: dict, base_dir: str, files: dict | None) -> str:
+    """The cache key of a simulator: its options, folder and the SHA-256 of the files it reads, so that a
+    process that built one (a long-lived Dask worker, a forked pool) never reuses it after a file changed."""
     from shipid.execute import task_key
 
-    key = task_key({"options": opts, "base_dir": base_dir})
+    files = _input_hashes(opts, base_dir) if files is None else files
+    return task_key({"options": opts, "base_dir": base_dir, "files": files})
+
+
+def _simulator(opts: dict, base_dir: str, files: dict | None = None):
+    """The simulator of ``opts`` (plain options, see :func:`_plain_options`) in this process, built once per
+    options and input files (a sweep's headings share it, and its compiled loops).  ``files``: the input
+    hashes (:func:`_input_hashes`) when the caller has them."""
+    from shipid.dp.pipeline import simulator_from_options
+
+    key = _simulator_key(opts, base_dir, files)
     sim = _SIMULATORS.get(key)
     if sim is None:
         if len(_SIMULATORS) >= 4:             # a worker serving many studies keeps the last few only
@@ -174,23 +183,22 @@ def _simulator(opts: dict, base_dir: str):
 
 def share_simulator(opts: dict, base_dir, sim) -> None:
     """Let the heading tasks of this process (and of workers forked from it) use ``sim``, already built from
-    ``opts``, instead of building their own."""
-    from shipid.execute import task_key
-
-    _SIMULATORS[task_key({"options": _plain_options(opts), "base_dir": str(base_dir)})] = sim
+    ``opts`` and the files as they are now, instead of building their own."""
+    plain_opts, base_dir = _plain_options(opts), str(base_dir)
+    _SIMULATORS[_simulator_key(plain_opts, base_dir, None)] = sim
 
 
 def heading_task(task: dict) -> dict:
     """One heading of a sweep, from plain data: ``task`` = {"options": validated [dp] options, "base_dir": str,
-    "heading": set-point heading (deg), "duration": s, "seed": int}.  Returns {"stats": the run's statistics
-    (plain data, lengths in m, angles in deg), "steps": control steps simulated, "wall_s": the simulation's
-    wall time in the process that ran it}.  Everything random comes from the task's seed, so the bits of the
+    "heading": set-point heading (deg), "duration": s, "seed": int, optional "files": the input hashes}.
+    Returns {"stats": the run's statistics (plain data, lengths in m, angles in deg), "steps": control steps
+    simulated, "wall_s": the simulation's wall time in the process that ran it}.  Everything random comes from the task's seed, so the bits of the
     statistics do not depend on the process it runs in."""
     from shipid.dp.pipeline import scenario_from_options
     from shipid.execute import single_threaded_blas
 
     opts, base_dir = task["options"], task["base_dir"]
-    sim = _simulator(opts, base_dir)
+    sim = _simulator(opts, base_dir, task.get("files"))
     base = scenario_from_options({**opts, "duration": float(task["duration"]), "seed": int(task["seed"])},
                                  sim.thrusters.names)
     t0 = time.perf_counter()
@@ -226,11 +234,11 @@ def heading_sweep_tasks(opts: dict, base_dir, headings_deg, duration: float, *, 
     base_dir = str(base_dir)
     seed = int(plain_opts.get("seed", 0) if seed is None else seed)
     headings = [float(h) for h in headings_deg]
-    tasks = [{"options": plain_opts, "base_dir": base_dir, "heading": h, "duration": float(duration), "seed": seed}
-             for h in headings]
+    files = _input_hashes(plain_opts, base_dir)          # the workers' simulators are keyed on them too
+    tasks = [{"options": plain_opts, "base_dir": base_dir, "heading": h, "duration": float(duration), "seed": seed,
+              "files": files} for h in headings]
     keys = labels = None
     if store is not None:
-        files = _input_hashes(plain_opts, base_dir)
         study = task_key({"options": plain_opts, "files": files, "code": _code_hash(), "stage": "dp heading sweep/1"})
         keys = [task_key({"study": study, "heading": repr(h), "duration": repr(float(duration)), "seed": seed})
                 for h in headings]

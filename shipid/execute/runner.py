@@ -144,15 +144,25 @@ def run_tasks(fn: Callable, tasks: Iterable, scheduler: str | None = None, progr
         if outcome[0] == "ok":
             results[i] = outcome[1]
             if store is not None:
-                store.save(keys[i], labels[i], outcome[1])
-        else:
+                try:
+                    store.save(keys[i], labels[i], outcome[1])
+                except Exception as exc:  # noqa: BLE001 - a result the store cannot hold fails its case, not the study
+                    import traceback
+
+                    outcome = ("error", "ResultNotStorable", f"the result cannot be written to the study store: "
+                               f"{type(exc).__name__}: {exc}", traceback.format_exc())
+        if outcome[0] != "ok":
             _, etype, message, tb = outcome
             fail = TaskFailure(keys[i] if keys is not None else None, labels[i], etype, message, tb, attempts, i)
             results[i] = fail
             failures.append(fail)
             _log.warning("%s %s failed after %d attempt(s): %s", desc, keys[i] if keys else f"#{i}", attempts, fail.error)
             if store is not None:
-                store.save_failure(fail)
+                try:
+                    store.save_failure(fail)
+                except Exception as exc:  # noqa: BLE001 - the failure stays in the result list and the log
+                    _log.warning("%s %s: its failure record could not be written either: %s: %s", desc,
+                                 keys[i] if keys else f"#{i}", type(exc).__name__, exc)
         if bar is not None:
             bar.update(1)
 

@@ -94,7 +94,9 @@ def _read_entry(group) -> tuple[str, str, object]:
     for name, ds in group.items():
         if "numpy_dtype" in ds.attrs:
             raw = ds.asstr()[()]
-            arrays[name] = np.array(raw if isinstance(raw, str) else raw.tolist(), dtype=ds.attrs["numpy_dtype"])
+            # reshaped: an empty text array of shape (0, 3) reads back as [] and would lose its shape
+            arrays[name] = np.array(raw if isinstance(raw, str) else raw.tolist(),
+                                    dtype=ds.attrs["numpy_dtype"]).reshape(ds.shape)
         else:
             arrays[name] = np.asarray(ds[()])
     return str(group.attrs["key"]), str(group.attrs["task"]), join(str(group.attrs["result"]), arrays)

@@ -9,7 +9,8 @@
   then the old folder is moved aside, the run writes a new one, and the old one is deleted only when the run
   succeeded (a failed run puts it back as it was).  The old folder's case stores (``.study/``, kept by a
   study some of whose cases failed) are copied into the new one: their entries are keyed on the inputs and
-  settings of each case, so the rerun loads the finished cases and computes only the rest.
+  settings of each case, so the rerun loads the finished cases and computes only the rest.  When the new run
+  is interrupted or fails, the cases it finished are carried back into the old folder the same way.
 """
 from __future__ import annotations
 
@@ -38,12 +39,17 @@ def output_state(folder: str | os.PathLike) -> str:
         return "absent"
     if not folder.is_dir():
         return "used"
-    files = [p for p in folder.rglob("*") if not p.is_dir()]
+    # a temporary file of a write that was killed (shipid.atomic: ".NAME.XXXX.tmp") is no earlier run's output
+    files = [p for p in folder.rglob("*") if not p.is_dir() and not _leftover(p)]
     if not files:
         return "empty"
     if all(any(part in RESUMABLE for part in p.relative_to(folder).parts[:-1]) for p in files):
         return "resumable"
     return "used"
+
+
+def _leftover(path: Path) -> bool:
+    return path.name.startswith(".") and path.name.endswith(".tmp")
 
 
 def check_output(folder: str | os.PathLike, overwrite: bool = False, option: str = "--output") -> str:
@@ -74,7 +80,10 @@ def claim_output(folder: str | os.PathLike, overwrite: bool = False, option: str
         yield folder
     except BaseException:
         if aside is not None:
-            # the earlier run's folder comes back whole, without this run's partial files
+            # the earlier run's folder comes back whole, without this run's partial files but with the cases
+            # this run finished (an interrupted study keeps its .study/: the rerun resumes from them)
+            if folder.is_dir():
+                _carry_case_stores(folder, aside / folder.name)
             shutil.rmtree(folder, ignore_errors=True)
             os.replace(aside / folder.name, folder)
             shutil.rmtree(aside, ignore_errors=True)
@@ -88,4 +97,4 @@ def _carry_case_stores(old: Path, new: Path) -> None:
     for store in sorted(p for p in old.rglob("*") if p.is_dir() and p.name in RESUMABLE):
         if any(part in RESUMABLE for part in store.relative_to(old).parts[:-1]):
             continue                              # inside a store already copied
-        shutil.copytree(store, new / store.relative_to(old))
+        shutil.copytree(store, new / store.relative_to(old), dirs_exist_ok=True)

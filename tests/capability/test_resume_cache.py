@@ -37,3 +37,24 @@ def test_changed_vessel_file_is_recomputed(tmp_path, fitted_container_vessels):
     # the intact case of this run only (no power sources: no checks); the first run's entry is not carried over
     assert len(cases) == 1 and next(iter(cases.values()))["task"]["stage"] == "capability sweep"
     assert list(next(iter(cases.values()))["result"]["rows"]["max_wind"]) == list(second)
+
+
+def test_the_study_key_sees_every_bit_of_the_environment():
+    """A study built in code (no file to hash) is keyed on its settings exactly: numpy's repr would round
+    coefficient tables to 8 digits and summarise long ones."""
+    from dataclasses import dataclass
+
+    import numpy as np
+
+    from shipid.capability.sweep import _env_settings
+    from shipid.environment.wind import CoefficientWind
+
+    @dataclass
+    class Env:
+        wind: object
+
+    rad = np.linspace(0.0, np.pi, 2000)
+    a = CoefficientWind(rad, np.full((2000, 3), 0.8000000001), 1.0, 1.0, 1.0)
+    b = CoefficientWind(rad, np.full((2000, 3), 0.8000000004), 1.0, 1.0, 1.0)
+    assert _env_settings(Env(a)) != _env_settings(Env(b))
+    assert _env_settings(Env(a)) == _env_settings(Env(CoefficientWind(rad, np.full((2000, 3), 0.8000000001), 1.0, 1.0, 1.0)))

@@ -64,3 +64,24 @@ def test_run_dp_writes_the_sweep_store(tmp_path):
     assert summary["sweep"]["headings_deg"] == [0.0, 10.0] and "task_failures" not in summary
     assert (out / "study.h5").exists() and not (out / ".study").exists() and (out / "stats.json").exists()
     assert len(read_study(out / "study.h5")["cases"]) == 2
+
+
+def test_an_edited_vessel_file_is_not_run_with_the_simulator_built_from_the_old_one(tmp_path):
+    """A process keeps the simulators it built (a sweep's headings, a long-lived Dask worker): after the vessel
+    file changes, the same process must simulate the new file, as a fresh process would."""
+    import json
+    import shutil
+
+    from shipid.dp import studies
+
+    vessel = shutil.copy(VESSEL, tmp_path / "v.vessel.json")
+    opts = small_options(vessel=str(vessel))
+    before = heading_sweep_tasks(opts, tmp_path, [0.0], 60.0).stats[0]
+    v = json.loads(vessel.read_text())
+    v["particulars"]["mass"] *= 3.0
+    v["particulars"]["Iz"] *= 3.0
+    vessel.write_text(json.dumps(v))
+    after = heading_sweep_tasks(opts, tmp_path, [0.0], 60.0).stats[0]
+    assert after["mean_R"] != before["mean_R"]
+    studies._SIMULATORS.clear()                              # what a fresh process computes
+    assert heading_sweep_tasks(opts, tmp_path, [0.0], 60.0).stats[0] == after
