@@ -11,7 +11,8 @@ import shutil
 import tempfile
 from pathlib import Path
 
-__all__ = ["atomic_write_text", "atomic_write_bytes", "atomic_write_json", "atomic_path", "atomic_directory", "plain"]
+__all__ = ["atomic_write_text", "atomic_write_bytes", "atomic_write_json", "atomic_path", "atomic_directory", "plain",
+           "json_close"]
 
 
 def plain(obj):
@@ -30,6 +31,20 @@ def plain(obj):
     if isinstance(obj, float) and not math.isfinite(obj):
         return None
     return obj
+
+
+def json_close(a, b, rel=1e-9) -> bool:
+    """Equal JSON trees, numbers to ``rel`` relative (absolute near zero: ``rel`` times the larger): whether
+    an output would change beyond the last digits another numpy / BLAS build moves (then it is rewritten)."""
+    if isinstance(a, dict) and isinstance(b, dict):
+        return a.keys() == b.keys() and all(json_close(a[k], b[k], rel) for k in a)
+    if isinstance(a, list) and isinstance(b, list):
+        return len(a) == len(b) and all(json_close(x, y, rel) for x, y in zip(a, b))
+    if isinstance(a, bool) or isinstance(b, bool):
+        return a == b
+    if isinstance(a, (int, float)) and isinstance(b, (int, float)):
+        return abs(a - b) <= rel * max(abs(a), abs(b), 1e-300)
+    return a == b
 
 
 @contextlib.contextmanager

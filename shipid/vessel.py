@@ -40,7 +40,7 @@ from pathlib import Path
 
 import numpy as np
 
-from shipid.atomic import atomic_write_text, plain as _plain
+from shipid.atomic import atomic_write_text, json_close, plain as _plain
 from shipid.data.campaign import Particulars
 from shipid.envelope import EnvelopeGuard, EnvelopeWarning
 from shipid.errors import VesselFileError
@@ -344,6 +344,11 @@ class Vessel:
         tau = ca.vertcat(*[f.get(d, ca.SX(0)) for d in ("X", "Y", "K", "N")])
         return ca.Function(name, [nu, nudot, phi, delta, thrust], [tau], ["nu", "nudot", "phi", "delta", "thrust"], ["tau"])
 
+    def __reduce__(self):
+        # a vessel travels to worker processes (shipid.execute's pool) as the content of its file: its model's
+        # terms are closures, which pickle cannot carry, and vessel_from_dict rebuilds them bit for bit
+        return (_vessel_from_transfer, (self.to_dict(), self.source))
+
     # --- file ------------------------------------------------------------------------------------
     def to_dict(self) -> dict:
         if self.model is None:
@@ -402,7 +407,7 @@ class Vessel:
             old_text, old_date = None, None
         if old_text is not None:
             same = dict(data, provenance=dict(data["provenance"], date=old_date))
-            if _text(same) == old_text or _close(json.loads(_text(same)), json.loads(old_text)):
+            if _text(same) == old_text or json_close(json.loads(_text(same)), json.loads(old_text)):
                 return False
         atomic_write_text(path, _text(data))
         return True
@@ -422,6 +427,13 @@ def load_vessel(path) -> Vessel:
     except (UnicodeDecodeError, json.JSONDecodeError) as exc:
         raise VesselFileError(f"not valid JSON: {exc}", file=path, expected="a JSON vessel file") from None
     return vessel_from_dict(data, source=path)
+
+
+def _vessel_from_transfer(data: dict, source) -> Vessel:
+    """The other end of :meth:`Vessel.__reduce__`."""
+    vessel = vessel_from_dict(data, source=source if source is not None else "<dict>")
+    vessel.source = source
+    return vessel
 
 
 def vessel_from_dict(data, source="<dict>") -> Vessel:
@@ -585,16 +597,3 @@ def _upgrade(data: dict) -> dict:
                                 for n, v in (data.get("coefficients") or {}).items()}
         data["schema"] = SCHEMA
     return data
-
-
-def _close(a, b, rel=1e-9) -> bool:
-    """Equal JSON trees, numbers to ``rel`` relative (absolute near zero: ``rel`` times the larger)."""
-    if isinstance(a, dict) and isinstance(b, dict):
-        return a.keys() == b.keys() and all(_close(a[k], b[k], rel) for k in a)
-    if isinstance(a, list) and isinstance(b, list):
-        return len(a) == len(b) and all(_close(x, y, rel) for x, y in zip(a, b))
-    if isinstance(a, bool) or isinstance(b, bool):
-        return a == b
-    if isinstance(a, (int, float)) and isinstance(b, (int, float)):
-        return abs(a - b) <= rel * max(abs(a), abs(b), 1e-300)
-    return a == b

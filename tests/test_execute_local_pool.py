@@ -61,3 +61,15 @@ def test_where_tasks_run_comes_from_the_arguments_then_the_environment(monkeypat
     assert os.getpid() not in pids
     monkeypatch.delenv("SHIPID_SCHEDULER")
     assert resolve_backend() == ("inline", None) and resolve_backend(jobs=3) == ("pool", 3)
+
+
+def test_a_task_pickle_cannot_carry_fails_alone(caplog):
+    """A task holding a local function cannot reach a worker process: that task is a failure naming the
+    cause, the others run (before, the pool's protocol broke with a traceback)."""
+    tasks = [{"seed": 0}, {"seed": 1, "bad": lambda: None}, {"seed": 2}]
+    results = run_tasks(_work, tasks, jobs=2, progress=False)
+    assert [r["seed"] for r in results if not isinstance(r, TaskFailure)] == [0, 2]
+    fail = results[1]
+    assert isinstance(fail, TaskFailure) and fail.error_type == "NotTransferable" and "jobs=1" in fail.message
+    only_bad = run_tasks(_work, [tasks[1], tasks[1]], jobs=2, progress=False)
+    assert all(isinstance(r, TaskFailure) for r in only_bad)

@@ -104,12 +104,12 @@ class Surrogate:
     def save(self, path) -> Path:
         """Write the surrogate, unless ``path`` holds the same one to 1e-9 relative (a rerun that another
         BLAS build changes in the last digits leaves the file, and a git checkout, untouched)."""
-        from shipid.vessel import _close
+        from shipid.atomic import json_close
 
         data = json.loads(json.dumps(self.to_dict()))
         try:
             old = json.loads(Path(path).read_text(encoding="utf-8"))
-            if _close(data, old):
+            if json_close(data, old):
                 return Path(path)
         except (OSError, ValueError):
             pass

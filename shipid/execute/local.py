@@ -98,6 +98,10 @@ def _worker_main(conn) -> None:
                                traceback.format_exc())))
 
 
+class NotTransferable(Exception):
+    """A task or its function that pickle cannot carry to a worker process."""
+
+
 class _Worker:
     def __init__(self):
         ctx = mp.get_context(start_method())
@@ -108,9 +112,17 @@ class _Worker:
         self.index = None                 # the task it runs, or None when idle
 
     def send(self, index, fn, task) -> None:
+        """Hand task ``index`` to this worker; :class:`NotTransferable` (the worker stays idle) when the
+        function or task cannot be pickled."""
+        from multiprocessing.reduction import ForkingPickler
+
+        try:
+            data = bytes(ForkingPickler.dumps((fn, task)))      # before anything is sent: the protocol stays whole
+        except Exception as exc:  # noqa: BLE001 - pickle raises TypeError, AttributeError, PicklingError, ...
+            raise NotTransferable(f"{type(exc).__name__}: {exc}") from exc
         self.index = index
         self.conn.send(index)
-        self.conn.send((fn, task))
+        self.conn.send_bytes(data)
 
     def stop(self, now: bool) -> None:
         if not now:
@@ -141,14 +153,20 @@ def run_pool(fn, items, jobs: int, retries: int, deliver) -> None:
         workers = [_Worker() for _ in range(min(jobs, len(pending)))]
         while pending or any(w.index is not None for w in workers):
             for w in workers:
-                if w.index is None and pending:
+                while w.index is None and pending:       # a task that cannot be sent leaves the worker idle
                     i = pending.popleft()
                     attempts[i] += 1
                     try:
                         w.send(i, fn, tasks[i])
+                    except NotTransferable as exc:
+                        deliver(i, ("error", "NotTransferable", "the task cannot be sent to a worker process "
+                                    f"(run it in-process, jobs=1): {exc}", ""), attempts[i])
+                        continue
                     except (OSError, BrokenPipeError):
                         pass                          # the worker is gone: noticed below through its sentinel
             busy = [w for w in workers if w.index is not None]
+            if not busy:
+                continue                              # nothing running (every task left could not be sent)
             ready = set(wait([w.conn for w in busy] + [w.proc.sentinel for w in busy]))
             for k, w in enumerate(workers):
                 if w.index is None or (w.conn not in ready and w.proc.sentinel not in ready):

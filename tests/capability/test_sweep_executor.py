@@ -109,3 +109,34 @@ def test_a_failed_case_is_listed_and_the_study_goes_on(tmp_path, caplog):
         sweep.run_case = real
     assert calls == [victim] and set(again.capability["case"]) == set(names)
     assert "task_failures" not in again.summary and not (out / ".study").exists()
+
+
+def test_a_study_with_the_identified_hull_model_runs_on_local_processes(tmp_path, fitted_container_vessels):
+    """The current loads from the fitted model (a vessel object, whose terms are closures) go to the pool's
+    workers as the vessel file's content: the same bits as in-process (this was a pickling traceback)."""
+    from pathlib import Path
+
+    from shipid.capability.outputs import read_table
+    from shipid.workflow.capability import run_capability
+
+    thrusters = Path(__file__).resolve().parents[2] / "pipelines" / "container_thrusters.toml"
+    opts = {"vessel": str(fitted_container_vessels["lagrangian"]), "thrusters": str(thrusters),
+            "current_model": "model", "currents": [0.5], "step_deg": 45.0, "failures": "single"}
+    run_capability(opts, tmp_path, tmp_path / "inline", progress=False)
+    run_capability({**opts, "scheduler": "processes:2"}, tmp_path, tmp_path / "pool", progress=False)
+    a, b = (read_table(tmp_path / name / "capability.csv") for name in ("inline", "pool"))
+    assert a["case"].nunique() > 1 and a.equals(b)
+
+
+def test_a_vessel_pickles_as_its_file_content(fitted_container_vessels):
+    import pickle
+
+    import numpy as np
+
+    from shipid.vessel import load_vessel
+
+    vessel = load_vessel(fitted_container_vessels["lagrangian"])
+    back = pickle.loads(pickle.dumps(vessel))
+    nu = np.array([[7.0, 0.3, 0.01, 0.02], [2.0, -0.8, 0.0, 0.01]])
+    kw = dict(phi=0.05, delta=0.1, check_envelope=False)
+    assert np.array_equal(back.forces(nu, **kw), vessel.forces(nu, **kw)) and back.source == vessel.source
