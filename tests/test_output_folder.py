@@ -1,6 +1,8 @@
 """The output-folder rule (shipid.workflow.output): a run never mixes its files with an earlier run's."""
 from __future__ import annotations
 
+import os
+
 import pytest
 
 from shipid.workflow.output import OutputExistsError, claim_output, output_state
@@ -101,3 +103,26 @@ def test_a_killed_write_leftover_does_not_make_a_folder_used(tmp_path):
     (study / "k.h5").write_bytes(b"x")
     (tmp_path / "out" / ".study.h5.abc123.tmp").write_bytes(b"half-written")
     assert output_state(tmp_path / "out") == "resumable"
+
+
+def test_two_runs_cannot_write_into_one_folder_at_once(tmp_path):
+    from shipid.workflow.output import OutputBusyError
+
+    out = tmp_path / "out"
+    with claim_output(out) as folder:
+        folder.mkdir()
+        with pytest.raises(OutputBusyError, match=str(os.getpid())):
+            with claim_output(out, overwrite=True):
+                raise AssertionError("must not run")
+        with claim_output(tmp_path / "other"):          # another folder beside it is free
+            pass
+    with claim_output(out, overwrite=True):             # free again once the first run ended
+        pass
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["out"]
+
+
+def test_a_failed_run_leaves_no_folder_it_made_for_its_output(tmp_path):
+    with pytest.raises(RuntimeError):
+        with claim_output(tmp_path / "new" / "deeper" / "out"):
+            raise RuntimeError("the run failed before writing")
+    assert list(tmp_path.iterdir()) == []

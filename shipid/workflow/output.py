@@ -22,7 +22,7 @@ from pathlib import Path
 
 from shipid.errors import InputError
 
-__all__ = ["OutputExistsError", "claim_output", "check_output", "output_state", "RESUMABLE"]
+__all__ = ["OutputExistsError", "OutputBusyError", "claim_output", "check_output", "output_state", "RESUMABLE"]
 
 RESUMABLE = (".study", ".cases")
 """Folders of an unfinished study's finished cases (``.cases``: the store of shipid ≤ 0.1's capability sweep)."""
@@ -65,10 +65,55 @@ def check_output(folder: str | os.PathLike, overwrite: bool = False, option: str
     return state
 
 
+class OutputBusyError(InputError):
+    """Another run is writing into the output folder."""
+
+
+@contextlib.contextmanager
+def _exclusive(folder: Path, option: str):
+    """One run at a time per output folder: an advisory lock on ``.NAME.lock`` beside it (the folder itself
+    is moved and replaced), removed when the run ends.  Two runs on one folder would delete each other's
+    case stores and outputs."""
+    try:
+        import fcntl
+    except ImportError:                          # pragma: no cover - not POSIX: no lock
+        yield
+        return
+    made = [d for d in (folder.parent, *folder.parent.parents) if not d.exists()]
+    folder.parent.mkdir(parents=True, exist_ok=True)
+    lock = folder.parent / f".{folder.name}.lock"
+    with open(lock, "a+") as handle:
+        try:
+            fcntl.flock(handle.fileno(), fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except OSError:
+            handle.seek(0)
+            who = handle.read().strip() or "?"
+            raise OutputBusyError(f"another shipid run (process {who}) is writing into {folder}", column=option,
+                                  expected="another output folder, or wait for that run to end") from None
+        handle.seek(0)
+        handle.truncate()
+        handle.write(str(os.getpid()))
+        handle.flush()
+        try:
+            yield
+        finally:
+            lock.unlink(missing_ok=True)       # still held: a run waiting for it sees it free only after this
+            for d in made:                     # a failed run leaves no folder it made only for its output
+                with contextlib.suppress(OSError):
+                    d.rmdir()
+
+
 @contextlib.contextmanager
 def claim_output(folder: str | os.PathLike, overwrite: bool = False, option: str = "--output"):
-    """Hold ``folder`` for one run (see the module docstring); yields its path."""
+    """Hold ``folder`` for one run (see the module docstring and :func:`_exclusive`); yields its path."""
     folder = Path(folder)
+    with _exclusive(folder, option):
+        with _claimed(folder, overwrite, option) as claimed:
+            yield claimed
+
+
+@contextlib.contextmanager
+def _claimed(folder: Path, overwrite: bool, option: str):
     state = check_output(folder, overwrite, option)
     aside = None
     if state == "used":
