@@ -170,6 +170,9 @@ def fit_model(campaign, model, estimator=None, *, fixed=None, links=None, reweig
                               + ", ".join(f"{n} came out {v:+.3g}" for n, v in held_at_zero) + " (the campaign does not "
                               "determine it; " + advice_for_all([model.term(n) for n, _ in held_at_zero])
                               + " would).")
+    thrust_factor = _thrust_factor_warning(result, campaign.particulars)
+    if thrust_factor:
+        first_warnings.append(thrust_factor)
     if slipstream.links:
         first_warnings.insert(0, slipstream.warning())
         result.settings["auto_links"] = slipstream.settings()
@@ -186,6 +189,33 @@ def fit_model(campaign, model, estimator=None, *, fixed=None, links=None, reweig
             f"{n} = {result.coefficients[n].value:.4g} {result.coefficients[n].unit}" for n in set_by_model)
             + (_low_speed_note(model) if "Xlin" in set_by_model else ""))
     return _with_propeller(result, campaign)
+
+
+def _thrust_factor_warning(result, particulars) -> str | None:
+    """XT is the thrust's share of the surge force, 1 − t.  A fitted value far from the particulars' thrust
+    deduction (or outside 0.5–1.05 without one) says that the campaign confounds the thrust with the hull's
+    u² resistance: the fit is good, the split is not physical."""
+    c = result.coefficients.get("XT")
+    if c is None or c.status != "fitted":
+        return None
+    se = float(c.stderr or 0.0)
+    t = (particulars.hull or {}).get("thrust_deduction")
+    expected = None
+    if isinstance(t, (int, float)) and not isinstance(t, bool) and 0.0 <= t < 1.0:
+        expected = 1.0 - float(t)
+        if abs(c.value - expected) <= max(0.1, 2.0 * se):
+            return None
+        against = f"against 1 − t = {expected:.3g} from the particulars (thrust_deduction = {t:g})"
+    elif 0.5 <= c.value <= 1.05:
+        return None
+    else:
+        against = "outside 0.5–1.05, where 1 − t of a ship lies"
+    fix = (f"--fix {result.model.kind}.XT={expected:.3g} holds it at the particulars' value, or runs at two or more "
+           "propeller rates per speed would separate the two" if expected is not None else
+           "runs at two or more propeller rates per speed would separate the two")
+    return (f"XT, the thrust's share of the surge force (1 − t), came out {c.value:.3g} ± {se:.2g}, {against}: with the "
+            "propeller at one rate per speed the thrust follows u², and the campaign can hardly tell it from the "
+            f"hull's own u² resistance (the fit is good, the split between the two is not physical); {fix}.")
 
 
 def _with_propeller(result, campaign):
