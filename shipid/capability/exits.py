@@ -81,7 +81,7 @@ def holds(tab, tau, beta=None) -> np.ndarray:
     todo = np.flatnonzero(np.abs(tau).max(axis=1) > 0)
     if todo.size:
         path = PolyPath(np.zeros_like(tau[todo]), tau[todo], np.zeros_like(tau[todo]), beta[todo])
-        sol = solve_paths(tab, path, todo.size, 2.0)
+        sol = solve_paths(tab, path, todo.size, 2.0, target=1.0 - 1e-7)      # a yes/no: no exact x needed
         out[todo] = np.nan_to_num(sol.x, nan=-1.0) >= 1.0 - 1e-7
     return out
 
@@ -147,7 +147,7 @@ def general_limits(shapes, demand, theta, v_max, length=None, dv=0.1) -> tuple:
 
 def _held_at(tab, path, rows, x):
     tau, _, beta, _ = path(rows, x)
-    return gauge(tab, tau / _units(tab), beta) >= 1.0 - 1e-7
+    return holds(tab, tau / _units(tab), beta)
 
 
 def _confirm_above(tab, path, x, v_max, probe=(0.02, 0.5, 1.5), step=0.5, bisect=12):

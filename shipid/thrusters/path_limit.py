@@ -304,10 +304,14 @@ def _members(tab, f):
     return on & lin.all(axis=-1) & disc & real
 
 
-def solve_paths(tab, path, m, xbox, outer=False, gap_root=0.0) -> PathSolution:
+def solve_paths(tab, path, m, xbox, outer=False, gap_root=0.0, target=None) -> PathSolution:
     """The largest holdable x of each of ``m`` paths (``path(rows, x) -> (tau, dtau, beta, dbeta)``, scaled
     by the tables' force unit and yaw length), exact over the union of piece combinations to a duality gap
-    of max(GAP, ``gap_root``·√x) on x (``gap_root`` > 0 where only √x is wanted to an absolute tolerance)."""
+    of max(GAP, ``gap_root``·√x) on x (``gap_root`` > 0 where only √x is wanted to an absolute tolerance).
+
+    ``target``: only whether x ≥ ``target`` is wanted.  A node whose bound is below it is not branched (its
+    pieces cannot reach it) and a row stops at its first leaf that reaches it; the x returned is then ≥ the
+    target where the target is reached, and below it (NaN where no leaf was found) where it is not."""
     t = len(tab.n_pieces)
     out = PathSolution(m, t)
     best = np.full(m, -np.inf)
@@ -351,6 +355,9 @@ def solve_paths(tab, path, m, xbox, outer=False, gap_root=0.0) -> PathSolution:
         out.normal[rows] = lam[sel] * np.array([1.0, 1.0, 1.0 / tab.length]) / tab.scale
         # branch: the first thruster outside all its pieces, one child per piece
         grow = ok & ~leaf & (x > best[prow] + 1e-12)
+        if target is not None:
+            # the bound x carries the barrier's gap: keep nodes within 10 GAP of the target
+            grow &= (x >= target - 10.0 * GAP) & (best[prow] < target)
         if not grow.any():
             break
         g = np.flatnonzero(grow)

@@ -164,3 +164,20 @@ def test_more_thrust_never_lowers_a_limit():
     held = base.v >= 0
     assert np.all(more.v[held] >= base.v[held] - 2e-3)
     assert np.mean(more.v[held] > base.v[held] + 1e-3) > 0.5          # and mostly raises it
+
+
+@pytest.mark.parametrize("name", ["l6_drillship.toml", "l6_semisub.toml"])
+def test_the_yes_no_search_agrees_with_the_exact_gauge(name):
+    """``holds`` asks only whether a load is deliverable: its branch and bound stops a row at the first leaf
+    that delivers the load and does not branch nodes that cannot; the answer is the exact gauge's, on loads
+    spread over every direction and scaled to straddle each one's limit (forbidden sectors, many pieces)."""
+    layout = load_thrusters(DATA / name)
+    shapes = case_shapes(layout, failure_cases(layout)[0], "cppp", 128)
+    tab = piece_tables(shapes)
+    rng = np.random.default_rng(11)
+    unit = rng.normal(size=(240, 3)) * np.array([1.0, 1.0, 40.0]) * 2e5          # N, N·m
+    g = exits.gauge(tab, unit, box=100.0)                   # the largest multiple of each load that holds
+    assert (g > 0.05).all() and (g < 100.0).all()
+    scale = g * rng.choice([0.9, 0.99, 0.999, 1.001, 1.01, 1.1], size=g.size)
+    got = exits.holds(tab, unit * scale[:, None])
+    assert np.array_equal(got, scale <= g), np.flatnonzero(got != (scale <= g))
