@@ -73,6 +73,19 @@ def main():
                 wall = _wall(cmd, args.repeat, out)
                 print(f"{path.stem:36s} {method:7s} {wall:7.2f}", flush=True)
                 figures[f"{path.stem}_{method}_s"] = wall
+    # the surrogate's answer, in-process (the figure its users care about) and as a whole command
+    from shipid.capability.surrogate import Surrogate
+
+    bundled = ROOT / "models" / "container_son_nomoto_lagrangian.surrogate.json"
+    model = Surrogate.load(bundled)
+    n = 2000
+    t0 = time.perf_counter()
+    for k in range(n):
+        model.predict(2.0, 0.5, float(k % 360))
+    per_query = (time.perf_counter() - t0) / n
+    query_cli = _wall(shipid + ["capability", "--surrogate", str(bundled), "--query", "2.0,0.5,45"], args.repeat)
+    print(f"surrogate: {1e6 * per_query:.0f} us per query in-process; `capability --surrogate --query` {query_cli:.2f} s")
+    figures.update({"surrogate_query_us": 1e6 * per_query, "surrogate_query_cli_s": query_cli})
     record("capability_cli", figures)
 
 

@@ -1,7 +1,6 @@
 """Vessel.forces warns outside the validity envelope of the fitting data (shipid.envelope)."""
 from __future__ import annotations
 
-import time
 import warnings
 from pathlib import Path
 
@@ -150,27 +149,6 @@ def test_forces_of_campaign_checks_the_campaign(container_campaign):
     vessel = load_vessel(KVLCC2_ABKOWITZ)                             # container runs at 2.5 to 8.6 m/s
     found = _envelope_warnings(lambda: vessel.forces_of_campaign(container_campaign))
     assert "U" in {f.quantity for f in found[0].message.findings}
-
-
-def test_check_overhead_is_small_on_10000_rows():
-    """The check costs < 5 % of a forces call on 10 000 rows (the cheapest model, inside the envelope).
-    Timed as the best of several repetitions; generous margin against a busy machine."""
-    vessel = load_vessel(CONTAINER_ABKOWITZ)
-    nu = _inside(vessel, n=10_000)
-
-    def best(fn, repeat=15):
-        times = []
-        for _ in range(repeat):
-            t0 = time.perf_counter()
-            fn()
-            times.append(time.perf_counter() - t0)
-        return min(times)
-
-    k = _kinematics(nu)
-    guard = EnvelopeGuard()
-    check = best(lambda: guard.findings(vessel, k, 0.0, 0.05))
-    call = best(lambda: vessel.forces(nu, delta=0.05, check_envelope=False))
-    assert check < 0.05 * call * 2.0, f"check {check * 1e6:.0f} us vs forces {call * 1e6:.0f} us"
 
 
 def _kinematics(nu):

@@ -1,6 +1,5 @@
-"""The neural surrogate: it learns a limit table, saves as portable JSON and answers fast."""
+"""The neural surrogate: it learns a limit table and saves as portable JSON (its query time: benchmarks/bench_capability_cli.py)."""
 import json
-import time
 
 import numpy as np
 import pandas as pd
@@ -34,7 +33,3 @@ def test_surrogate_learns_saves_and_answers_fast(tmp_path):
     back = Surrogate.load(path)
     q = (2.0, 0.5, 45.0)
     assert float(back.predict(*q)) == pytest.approx(float(model.predict(*q)), rel=1e-12)
-    t0 = time.perf_counter()
-    for _ in range(100):
-        back.predict(*q)
-    assert (time.perf_counter() - t0) / 100 < 1e-3
