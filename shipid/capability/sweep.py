@@ -211,11 +211,12 @@ def _run_case(task: dict) -> dict:
                                           + env.current_load(th_b, vc_b))
         beta_b = dnv_l1.ventilation_beta(study.layout, names, study.length, hs_b, tp_b, th_b)
         # one gauge per row and heading: held when x ≥ 1, and u = 1/x is DNV's utilisation at that row.
-        # Only the rows up to the first above the limiting wind (+1 m/s) are tried, as the standard steps up
-        # "to the first limiting condition"; a heading that still holds there is stepped further.
+        # Only the rows up to the first above the limiting wind are tried, as the standard steps up "to the
+        # first limiting condition"; a heading that still holds there (the path is not convex) is stepped
+        # further, so the numbers never rest on the limit alone.
         x_b = np.zeros((nb, m))
         winds = table[:, 1]
-        last = np.minimum(np.searchsorted(winds, np.maximum(lim.v, 0.0) + 1.0, side="right"), nb - 1)
+        last = np.minimum(np.searchsorted(winds, np.maximum(lim.v, 0.0), side="right"), nb - 1)
         done = np.zeros((nb, m), bool)
         want = np.arange(nb)[:, None] <= last[None, :]
         while want.any():
