@@ -54,6 +54,10 @@ HEADERS: dict[str, tuple[str, str]] = {
     "mode": ("Mode", ""), "mdo_t": ("MDO", "t"), "cost_usd": ("Fuel cost", "USD"), "co2_t": ("CO₂", "t"),
     "nox_kg": ("NOx", "kg"), "max_offset_m": ("Max offset", "m"), "thruster_active_s": ("Thruster active", "s"),
     "holds_until_wind_mps": ("Holds until wind", "m/s"), "holds_until_hs_m": ("Holds until Hs", "m"),
+    "energy_MWh": ("Energy", "MWh"),
+    # turning circle: the time to a heading change (the "_deg_s" rule would read deg/s)
+    "time_to_90_deg_s": ("Time to 90° heading change", "s"), "time_to_180_deg_s": ("Time to 180° heading change", "s"),
+    "time_to_360_deg_s": ("Time to 360° heading change", "s"),
 }
 
 # row labels of quantity/value tables (validity envelope, DP statistics, hull quantities)

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from shipid.report.columns import quantity
+
 __all__ = ["write_pipeline_report", "stage_section", "write_index"]
 
 _FIGURES = {"fit": (), "compare": ("parity", "zigzag"), "capability": ("polar", "dp_numbers"),
@@ -48,33 +50,16 @@ def _numbers(res) -> list:
         rows.append(("Manoeuvre", str(s.get("label")), ""))
         for key, value in (s.get("metrics") or {}).items():
             if isinstance(value, (int, float)) and not isinstance(value, bool) and len(rows) < 7:
-                rows.append(_labelled(key, value))
+                label, unit = quantity(key)
+                rows.append((label, f"{value:.4g}", unit))
     elif res.kind == "mooring":
         modes = {mode: m.get("table3") or {} for mode, m in (s.get("modes") or {}).items()}
         keys = [k for k in next(iter(modes.values()), {}) if all(isinstance(t.get(k), (int, float)) for t in modes.values())]
         for key in keys:
-            label, _, unit = _labelled(key, 0.0)
+            label, unit = quantity(key)
             rows.append((f"{label} ({' / '.join(modes)})", " / ".join(f"{t[key]:.4g}" for t in modes.values()), unit))
     rows.append(("Wall time", f"{res.seconds:.1f}", "s"))
     return rows
-
-
-_UNIT_SUFFIXES = {"_deg": "deg", "_s": "s", "_m": "m", "_kn": "kn", "_mps": "m/s", "_m_s": "m/s", "_kg": "kg",
-                  "_kw": "kW", "_kwh": "kWh", "_mwh": "MWh", "_t": "t", "_usd": "USD"}
-"""Result keys end in their unit (the project's naming rule for JSON results)."""
-_LABELS = {"holds_until_hs": "Holds until Hs", "mdo": "MDO fuel", "co2": "CO₂", "nox": "NOₓ", "cost": "Cost", "energy": "Energy"}
-
-
-def _labelled(key: str, value) -> tuple:
-    """(human label, value, unit) of a result key whose unit is its suffix (``overshoot_1_deg`` -> overshoot 1, deg)."""
-    for suffix in sorted(_UNIT_SUFFIXES, key=len, reverse=True):
-        if key.lower().endswith(suffix) and len(key) > len(suffix):
-            key, unit = key[: -len(suffix)], _UNIT_SUFFIXES[suffix]
-            break
-    else:
-        unit = ""
-    label = _LABELS.get(key.lower(), key.replace("_", " "))
-    return (label[:1].upper() + label[1:], f"{value:.4g}", unit)
 
 
 def stage_section(res, out_dir: Path) -> dict:
