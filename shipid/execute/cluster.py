@@ -33,12 +33,12 @@ def run_dask(fn, items, address: str, retries: int, deliver, timeout: float = 20
         from dask.distributed import Client, as_completed
         from distributed.scheduler import KilledWorker
     except ImportError as exc:
-        raise InputError("a Dask scheduler was given but dask.distributed is not installed", column="scheduler",
+        raise InputError("a Dask scheduler was given but dask.distributed is not installed", column="--scheduler",
                          expected="pip install 'shipid[scale]' (dask[distributed]), or no --scheduler") from exc
     try:
         client = Client(address, timeout=timeout, set_as_default=False)
     except (OSError, TimeoutError) as exc:
-        raise InputError(f"cannot reach the Dask scheduler at {address}: {exc}", column="scheduler",
+        raise InputError(f"cannot reach the Dask scheduler at {address}: {exc}", column="--scheduler",
                          expected="the address of a running dask scheduler, e.g. tcp://HOST:8786") from exc
     run_id = uuid.uuid4().hex[:8]
     with client:

@@ -68,14 +68,14 @@ def resolve_backend(scheduler: str | None = None, jobs: int | None = None) -> tu
     if text == "processes" or text.startswith("processes:"):
         n = text.split(":", 1)[1] if ":" in text else ""
         if n and not n.isdigit() or n == "0":
-            raise InputError(f"scheduler '{text}'", column="scheduler", expected="processes:N with N a whole number ≥ 1")
+            raise InputError(f"scheduler '{text}'", column="--scheduler", expected="processes:N with N a whole number ≥ 1")
         n = int(n) if n else (os.cpu_count() or 1)
         return ("pool", n) if n > 1 else ("inline", None)
     from shipid.execute.cluster import is_dask_address
 
     if is_dask_address(text):
         return "dask", text
-    raise InputError(f"cannot read scheduler '{text}'", column="scheduler",
+    raise InputError(f"cannot read scheduler '{text}'", column="--scheduler",
                      expected="tcp://HOST:8786 (a Dask scheduler), processes[:N], or inline")
 
 
