@@ -68,7 +68,8 @@ def gauge(tab, tau, beta=None, box=2.0) -> np.ndarray:
         path = PolyPath(np.zeros_like(unit), unit, np.zeros_like(unit), beta[todo])
         sol = solve_paths(tab, path, todo.size, float(t + 1))
         x = np.nan_to_num(sol.x, nan=-1.0)
-        out[todo] = np.where(x > 0, np.minimum(x / size[todo], box), x)
+        # a multiple below the solver's duality gap is no multiple: not deliverable at any scale
+        out[todo] = np.where(x > GAP, np.minimum(x / size[todo], box), np.minimum(x, 0.0))
     return out
 
 
@@ -87,8 +88,12 @@ def holds(tab, tau, beta=None) -> np.ndarray:
 
 
 def _bracket(v, v_max):
-    """V error (m/s) of the barrier's duality gap: ds = max(GAP·v_max², 2 _V_TOL √s) with s = V²."""
-    return np.where(v > 0, np.minimum(np.maximum(GAP * v_max ** 2 / (2.0 * np.maximum(v, 1e-9)), _V_TOL), v_max), 0.0)
+    """V error (m/s) of the solver's duality gap on x = (V / v_max)²: the gap is max(GAP, (2 _V_TOL / v_max) √x),
+    so the true limit is at most v_max √(x + gap) (not the linearised v_max gap / (2√x), which has no bound
+    as V → 0)."""
+    x = (np.maximum(v, 0.0) / v_max) ** 2
+    gap = np.maximum(GAP, 2.0 * _V_TOL / v_max * np.sqrt(x))
+    return np.where(v >= 0, v_max * np.sqrt(x + gap) - np.maximum(v, 0.0), 0.0)
 
 
 def polynomial_limits(shapes, c, w, d, v_max, length=None) -> tuple:

@@ -353,7 +353,7 @@ def _solver_code_hash() -> str:
     base = Path(shipid.__file__).resolve().parent
     h = hashlib.sha256()
     for rel in ("capability/sweep.py", "capability/exits.py", "capability/dnv_l1.py", "thrusters/path_limit.py",
-                "thrusters/path_kernel.py", "thrusters/convex_pieces.py", "thrusters/regions.py", "thrusters/cases.py", "thrusters/dnv.py"):
+                "thrusters/path_kernel.py", "thrusters/path_pd.py", "thrusters/convex_pieces.py", "thrusters/regions.py", "thrusters/cases.py", "thrusters/dnv.py"):
         try:
             h.update((base / rel).read_bytes())
         except OSError:

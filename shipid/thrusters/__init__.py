@@ -3,8 +3,9 @@
 - :mod:`shipid.thrusters.layout` — reading and validating ``[[thruster]]`` files (what the file says).
 - :mod:`shipid.thrusters.checks` — the readers the package exports: the layout, then what it can do
   (every direction reachable), from the attainable sets.
-- :mod:`shipid.thrusters.convex_pieces`, :mod:`shipid.thrusters.path_limit` (+ ``path_kernel``) — the
-  pieces as constraint tables and the batched barrier / branch-and-bound solver of the capability limits.
+- :mod:`shipid.thrusters.convex_pieces`, :mod:`shipid.thrusters.path_limit` (+ ``path_pd``, ``path_kernel``)
+  — the pieces as constraint tables and the batched interior-point / branch-and-bound solver of the
+  capability limits (primal-dual rows first, the barrier for the rows it leaves).
 - :mod:`shipid.thrusters.dnv` — the Level 1 thrust, rudder, ventilation and flushing formulas.
 - :mod:`shipid.thrusters.regions` — what one thruster can deliver, as convex pieces.
 - :mod:`shipid.thrusters.cases` — intact and failure cases, losses and interactions applied.

@@ -4,8 +4,10 @@ For one choice of convex piece per thruster (:mod:`.convex_pieces`) the problem
 
     maximise x   subject to   Σ_t β_t(x) G_t y_t = τ(x),   y_t in piece t,
 
-is solved for many paths at once (headings × currents × cases as rows) by an infeasible-start Newton
-method on the logarithmic barrier (Boyd & Vandenberghe, §10.3 and §11.3).  The per-thruster blocks are
+is solved for many paths at once (headings × currents × cases as rows), first by a primal-dual
+interior-point kernel (Mehrotra's predictor-corrector, :mod:`.path_pd`: about a third of the Newton steps),
+and for the rows it does not close by an infeasible-start Newton method on the logarithmic barrier (Boyd &
+Vandenberghe, §10.3 and §11.3; :mod:`.path_kernel`, and its numpy version here).  The per-thruster blocks are
 2×2, so each Newton step reduces to one 3×3 system per row: the cost grows linearly with the number of
 thrusters and nothing is built whose size grows with the resolution or with combinations of pieces.
 Arcs are exact (a disc constraint), so there is no polygon error to bracket except for curved edges that
@@ -24,7 +26,7 @@ import logging
 import numpy as np
 
 from shipid.errors import InputError
-from shipid.thrusters import path_kernel
+from shipid.thrusters import path_kernel, path_pd
 
 __all__ = ["PathSolution", "PolyPath", "TablePath", "solve_paths", "MAX_NODES"]
 
@@ -34,6 +36,7 @@ _T0 = 1.0
 _NEWTON = 30                # Newton steps per stage at most
 GAP = 3e-6                  # barrier duality gap on x at the end (x is scaled to about 1 at the search's top)
 USE_KERNEL = True           # the compiled row loop (numba) when available; the numpy version otherwise
+USE_PD = True               # with the kernel: the primal-dual rows first (:mod:`.path_pd`), the barrier for the rest
 _DEBUG = False              # trace the barrier's iterations on the logger shipid.thrusters.path_limit (DEBUG)
 _log = logging.getLogger(__name__)
 _TRACE = None
@@ -115,8 +118,18 @@ def _barrier(tab, pid, path, prow, xbox, outer=False, gap=GAP, gap_root=0.0):
     nu_max = float(np.count_nonzero(np.abs(A).sum(axis=-1) > 0, axis=(1, 2)).max(initial=0)
                    + (R > 0).sum(axis=1).max(initial=0) + 2)
     if USE_KERNEL and path_kernel.AVAILABLE and hasattr(path, "kind"):
-        return path_kernel.barrier_rows(A, b, R, G, y, prow, path, xbox, gap, max(_T0, 0.01 * nu_max / gap ** 0.5),
-                                        _NEWTON, _MU, gap_root)
+        t0_main = max(_T0, 0.01 * nu_max / gap ** 0.5)
+        if not USE_PD:
+            return path_kernel.barrier_rows(A, b, R, G, y, prow, path, xbox, gap, t0_main, _NEWTON, _MU, gap_root)
+        x, yy, lam, ok = path_pd.pd_rows(A, b, R, G, y, prow, path, xbox, gap, gap_root)
+        redo = np.flatnonzero(~ok)
+        if redo.size:
+            # rows the primal-dual kernel did not close (an infeasible node, or ill-conditioning at the end):
+            # the barrier decides them
+            xr, yr, lr, okr = path_kernel.barrier_rows(A[redo], b[redo], R[redo], G[redo], y[redo], prow[redo], path,
+                                                       xbox, gap, t0_main, _NEWTON, _MU, gap_root)
+            x[redo], yy[redo], lam[redo], ok[redo] = xr, yr, lr, okr
+        return x, yy, lam, ok
     A0, A1 = A[..., 0], A[..., 1]                     # (n, T, K)
     G0, G1 = G[..., 0], G[..., 1]                     # (n, T, 3)
     y0, y1 = y[..., 0].copy(), y[..., 1].copy()

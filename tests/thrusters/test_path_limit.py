@@ -106,7 +106,10 @@ def test_allocation_at_the_limit_is_feasible_and_balances_the_load():
         total += lim.forces[held, t] @ sh.generalised().T
         u = sh.utilisation(lim.forces[held, t])
         assert np.all(u <= 1.0 + 1e-5), (sh.name, u.max(), np.degrees(np.arctan2(*lim.forces[held, t][np.argmax(u)][::-1])))
-    np.testing.assert_allclose(total, load, atol=1e-4 * max(sh.t_forward for sh in shapes))
+    # 1e-4 of the largest thrust in X and Y; in yaw, times the largest lever arm (N·m, not N)
+    arm = max(np.hypot(sh.x, sh.y) for sh in shapes)
+    tol = 1e-4 * max(sh.t_forward for sh in shapes) * np.array([1.0, 1.0, arm])
+    assert np.all(np.abs(total - load) <= tol), np.abs(total - load).max(axis=0)
 
 
 def test_holds_is_the_union_membership():
