@@ -9,7 +9,9 @@ core with ``taskset`` where it exists; the figure is the fastest of ``--repeat``
 (which compiles or loads numba's cached kernel).  The vessel is the bundled container ship (the semi-submersible
 layout: the bundled rig), ``--force`` because the test layouts' ``[hull]`` estimates differ from its particulars.
 The process's own start (``shipid capability --help``: the interpreter, numpy, pandas and the command line) is
-measured and reported apart.
+measured and reported apart.  Each command is also run with the path solver's barrier kernel alone
+(``path_limit.USE_PD = False``, the method before the primal-dual kernel) and the ratio printed: on this
+shared machine the absolute figures move by ±15 % (and more) from day to day, the ratio much less.
 Figures go to benchmarks/results.json (``record("capability_cli", ...)``).
 """
 from __future__ import annotations
@@ -53,26 +55,34 @@ def main():
     ap.add_argument("--repeat", type=int, default=3)
     ap.add_argument("--layouts", default="", help="comma-separated layout file stems (default: all)")
     ap.add_argument("--methods", default="cppp,dnv-l1")
+    ap.add_argument("--no-baseline", dest="baseline", action="store_false",
+                    help="skip the barrier-only runs (the ratio column)")
     args = ap.parse_args()
     shipid = [sys.executable, "-m", "shipid.cli.main"]
+    # the same command with the path solver's barrier kernel alone (the method before the primal-dual one)
+    barrier_only = [sys.executable, "-c", "import sys; import shipid.thrusters.path_limit as p; p.USE_PD = False; "
+                    "from shipid.cli.main import main; sys.argv[0] = 'shipid'; sys.exit(main())"]
     start = _wall(shipid + ["capability", "--help"], args.repeat)
     print(f"process start and command line (capability --help): {start:.2f} s (included in every figure below)")
     figures = {"start_s": start, "workload": "--current 0,0.5,1 --step 1 --failures all, one core, whole CLI"}
     wanted = {s for s in args.layouts.split(",") if s}
     with tempfile.TemporaryDirectory() as tmp:
         out = Path(tmp) / "out"
-        print(f"{'layout':36s} {'method':7s} {'wall s':>7s}")
+        print(f"{'layout':36s} {'method':7s} {'wall s':>7s} {'barrier-only s':>14s} {'ratio':>6s}")
         for path in LAYOUTS:
             if wanted and path.stem not in wanted:
                 continue
             vessel = VESSELS.get(path.stem, DEFAULT_VESSEL)
             for method in args.methods.split(","):
-                cmd = shipid + ["capability", str(vessel), "--thrusters", str(path), "--method", method,
-                                "--current", "0,0.5,1", "--step", "1", "--failures", "all", "--force", "-o", str(out)]
-                _wall(cmd, 1, out)                                           # compile or load the kernel
-                wall = _wall(cmd, args.repeat, out)
-                print(f"{path.stem:36s} {method:7s} {wall:7.2f}", flush=True)
+                rest = ["capability", str(vessel), "--thrusters", str(path), "--method", method,
+                        "--current", "0,0.5,1", "--step", "1", "--failures", "all", "--force", "-o", str(out)]
+                _wall(shipid + rest, 1, out)                                 # compile or load the kernels
+                wall = _wall(shipid + rest, args.repeat, out)
+                base = _wall(barrier_only + rest, args.repeat, out) if args.baseline else float("nan")
+                print(f"{path.stem:36s} {method:7s} {wall:7.2f} {base:14.2f} {base / wall:5.2f}x", flush=True)
                 figures[f"{path.stem}_{method}_s"] = wall
+                if args.baseline:
+                    figures[f"{path.stem}_{method}_barrier_only_s"] = base
     # the surrogate's answer, in-process (the figure its users care about) and as a whole command
     from shipid.capability.surrogate import Surrogate
 

@@ -289,32 +289,43 @@ def _barrier(tab, pid, path, prow, xbox, outer=False, gap=GAP, gap_root=0.0):
     return x, np.stack([y0, y1], axis=-1), lam, ok
 
 
+def _to_piece(P, f0, f1):
+    """z = Pᵀ f for 2×2 maps P (..., 2, 2) and forces (f0, f1) broadcast against them (explicit products:
+    with inner dimensions of 2, several times faster than einsum)."""
+    return P[..., 0, 0] * f0 + P[..., 1, 0] * f1, P[..., 0, 1] * f0 + P[..., 1, 1] * f1
+
+
 def _project(tab, pid, f):
     """Forces (N, T, 2) moved onto their pieces ``pid`` where they are outside by the membership tolerance
     (a force accepted on a forbidden sector's edge is reported on the edge, not 1e-6 rad past it)."""
     ti = np.arange(pid.shape[1])[None, :]
     A, b, R, P = tab.A[ti, pid], tab.b[ti, pid], tab.R[ti, pid], tab.P[ti, pid]
-    z = np.einsum("ntji,ntj->nti", P, f)
+    z0, z1 = _to_piece(P, f[..., 0], f[..., 1])
+    a0, a1 = A[..., 0], A[..., 1]
     for _ in range(3):
-        over = np.einsum("ntkj,ntj->ntk", A, z) - b
+        over = a0 * z0[..., None] + a1 * z1[..., None] - b
         over = np.where(over > 0, over, 0.0)
-        z = z - np.einsum("ntk,ntkj->ntj", over, A)            # rows have unit normals (padding: none)
-        nz = np.hypot(z[..., 0], z[..., 1])
-        z = np.where(((R > 0) & (nz > R))[..., None], z * (R / np.maximum(nz, 1e-300))[..., None], z)
-    return np.einsum("ntij,ntj->nti", P, z)
+        z0 = z0 - (over * a0).sum(axis=-1)                   # rows have unit normals (padding: none)
+        z1 = z1 - (over * a1).sum(axis=-1)
+        nz = np.hypot(z0, z1)
+        shrink = np.where((R > 0) & (nz > R), R / np.maximum(nz, 1e-300), 1.0)
+        z0, z1 = z0 * shrink, z1 * shrink
+    return np.stack([P[..., 0, 0] * z0 + P[..., 0, 1] * z1, P[..., 1, 0] * z0 + P[..., 1, 1] * z1], axis=-1)
 
 
 def _members(tab, f):
     """(N, T, P−1) bool: is the force f (N, T, 2) (force units) in each real piece of its thruster?"""
     P = tab.P[None, :, 1:]                                      # (1, T, p, 2, 2)
-    z = np.einsum("xtpji,ntj->ntpi", P, f)
-    back = np.einsum("xtpij,ntpj->ntpi", P, z)
-    on = np.abs(back - f[:, :, None, :]).max(axis=-1) <= _MEMBER_TOL
-    lin = np.einsum("tpkj,ntpj->ntpk", tab.A[:, 1:], z) <= tab.b[None, :, 1:] + _MEMBER_TOL
+    f0, f1 = f[:, :, None, 0], f[:, :, None, 1]                 # (N, T, 1)
+    z0, z1 = _to_piece(P, f0, f1)                               # (N, T, p)
+    on = np.maximum(np.abs(P[..., 0, 0] * z0 + P[..., 0, 1] * z1 - f0),
+                    np.abs(P[..., 1, 0] * z0 + P[..., 1, 1] * z1 - f1)) <= _MEMBER_TOL
+    A = tab.A[None, :, 1:]                                      # (1, T, p, K, 2)
+    lin = (A[..., 0] * z0[..., None] + A[..., 1] * z1[..., None] <= tab.b[None, :, 1:] + _MEMBER_TOL).all(axis=-1)
     R = tab.R[None, :, 1:]
-    disc = (R <= 0) | (np.hypot(z[..., 0], z[..., 1]) <= R + _MEMBER_TOL)
+    disc = (R <= 0) | (np.hypot(z0, z1) <= R + _MEMBER_TOL)
     real = np.arange(tab.P.shape[1] - 1)[None, None, :] < tab.n_pieces[None, :, None]
-    return on & lin.all(axis=-1) & disc & real
+    return on & lin & disc & real
 
 
 def solve_paths(tab, path, m, xbox, outer=False, gap_root=0.0, target=None) -> PathSolution:
@@ -343,8 +354,10 @@ def solve_paths(tab, path, m, xbox, outer=False, gap_root=0.0, target=None) -> P
             x, y, lam, ok = _barrier(tab, pid, path, prow, xbox, outer, gap_root=gap_root)
         out.nodes += prow.size
         out.levels += 1
-        _, _, _, _, P, _ = _gather(tab, pid, outer)
-        f = np.einsum("ntij,ntj->nti", P, y)
+        ti = np.arange(t)[None, :]
+        P = tab.P[ti, pid]
+        f = np.stack([P[..., 0, 0] * y[..., 0] + P[..., 0, 1] * y[..., 1],
+                      P[..., 1, 0] * y[..., 0] + P[..., 1, 1] * y[..., 1]], axis=-1)
         mem = _members(tab, f)
         free = (pid == 0) & branching[None, :]
         outside = free & ~mem.any(axis=2)

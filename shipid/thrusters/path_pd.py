@@ -36,6 +36,8 @@ _DISC_TOL = 1e-7       # force units: at the end no force is outside its disc by
 # load of 1e-3, a single azimuth on a path it cannot follow); such a row is then not converged
 _EQ_ABS = 1e-9
 _EQ_REL = 1e-7
+_STALL_FROM = 40        # from this step on, a row whose merit did not halve over the last _STALL_SPAN steps stops
+_STALL_SPAN = 10
 _MU0 = 0.1              # the starting complementarity: λ_i = _MU0 / s_i
 _FTB = 0.995            # fraction to the boundary
 last_steps = np.zeros(0, dtype=np.int64)   # Newton steps per row of the last call (diagnostics, benchmarks)
@@ -75,6 +77,7 @@ def _pd_rows_py(A, b, R, G, z0, prow, kind, pc, pw, pd, pbeta, grid_top, ttau, t
     nu = np.empty(3)
     ab = np.empty((3, 4))
     nk = np.empty(t, dtype=np.int64)
+    hist = np.empty(_STALL_SPAN)    # the merit of the last _STALL_SPAN steps
     sl = np.empty((t, kk))          # slacks of the straight edges
     ll = np.empty((t, kk))          # their multipliers
     dsl = np.empty((t, kk))         # affine slack steps (predictor), then the corrector's
@@ -122,6 +125,7 @@ def _pd_rows_py(A, b, R, G, z0, prow, kind, pc, pw, pd, pbeta, grid_top, ttau, t
         lx[0] = _MU0 / sx[0]
         lx[1] = _MU0 / sx[1]
         ok = False
+        hist[:] = np.inf
         for _it in range(max_iter):
             steps_out[r] += 1
             em, tm = _pk._residual_e(A, b, R, G, r, y, x, kind, prow, pc, pw, pd, pbeta, grid_top, ttau, tbeta,
@@ -188,11 +192,19 @@ def _pd_rows_py(A, b, R, G, z0, prow, kind, pc, pw, pd, pbeta, grid_top, ttau, t
                     det = 1.0
                 hinv[k, 0], hinv[k, 1], hinv[k, 2] = h11 / det, -h01 / det, h00 / det
             g_need = max(gap, gap_root * math.sqrt(max(x, 0.0)))
-            if em <= _EQ_ABS + _EQ_REL * tm and eg <= 0.1 * g_need and eg_max <= _DISC_TOL and rd <= _DUAL_TOL * dscale and eta <= g_need:
+            # every test as a ratio to its tolerance: converged when the largest is ≤ 1
+            merit = max(em / (_EQ_ABS + _EQ_REL * tm), eg / (0.1 * g_need), eg_max / _DISC_TOL,
+                        rd / (_DUAL_TOL * dscale), eta / g_need)
+            if merit <= 1.0:
                 ok = True
                 break
             if not sane or not math.isfinite(eta):
                 break
+            # a row that stopped making progress (a piece combination that cannot deliver its load, or
+            # rounding at the end) is handed to the barrier now rather than after max_iter steps
+            if _it >= _STALL_FROM and merit > 0.5 * hist[_it % _STALL_SPAN]:
+                break
+            hist[_it % _STALL_SPAN] = merit
             mu = eta / m
             hx = lx[0] / sx[0] + lx[1] / sx[1]
             if kind == 0:
