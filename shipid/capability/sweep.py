@@ -196,7 +196,7 @@ def _run_case(task: dict) -> dict:
 
         def demand(v, th):
             hs, tp, vc = dnv_l1.table_environment(v)
-            load = env.wind.load(th, v) + env.drift.load(th, hs, tp) + env.current_load(th, vc)
+            load = _table_load(env, th, v, hs, tp, vc)
             beta = dnv_l1.ventilation_beta(study.layout, names, study.length, hs, tp, th)
             return -dnv_l1.DYNAMIC_FACTOR * load, beta
 
@@ -242,6 +242,26 @@ def _run_case(task: dict) -> dict:
             rows[-1][f"u_BF{bf}"] = np.where(bf <= dp + 1, u_b[j], np.nan)
     return {"case": case.name, "kind": case.kind, "failed": sorted(case.failed), "rows": _columns(rows),
             "allocation": _columns(alloc), "loads": _columns(loads), "n_nodes": int(lim.nodes), "n_levels": int(lim.levels)}
+
+
+_TABLE_LOAD: list = []     # [(env, key, load)]: the last Table 2-1 path's load, shared by the cases of a study
+
+
+def _table_load(env, th, v, hs, tp, vc):
+    """Wind + drift + current (M, 3) N, N·m on Table 2-1's path: the same for every thruster case of a
+    study (only the ventilation factors depend on the case), so computed once per process and reused."""
+    from dataclasses import fields
+
+    parts = tuple(getattr(env, f.name) for f in fields(env))      # a load model swapped in: a new key
+    key = (np.asarray(th, float).tobytes(), np.asarray(v, float).tobytes())
+    if _TABLE_LOAD:
+        env0, parts0, key0, load = _TABLE_LOAD[0]
+        if env0 is env and key0 == key and all(a is b for a, b in zip(parts0, parts)):
+            return load
+    load = env.wind.load(th, v) + env.drift.load(th, hs, tp) + env.current_load(th, vc)
+    load.setflags(write=False)
+    _TABLE_LOAD[:] = [(env, parts, key, load)]    # holding env keeps its id from being reused
+    return load
 
 
 class _StackedDemand:
