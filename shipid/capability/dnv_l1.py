@@ -48,10 +48,21 @@ def table_environment(speed):
     return np.interp(v, t[:, 1], t[:, 2]), tp, np.interp(v, t[:, 1], t[:, 4])
 
 
+_VENT: list = []     # [(key, {thruster: β column})]: the last sea-state path's factors, shared by the cases
+
+
 def ventilation_beta(layout, names, lpp, hs, tp, direction):
-    """β_vent per working thruster (M, T) for sea states (M,); 1 where depth or diameter is unknown."""
+    """β_vent per working thruster (M, T) for sea states (M,); 1 where depth or diameter is unknown.
+
+    A thruster's factor depends on its own data and the sea state only, not on which others work: the
+    factors of the last path asked for are kept, so the thruster cases of a study compute them once."""
     hs = np.atleast_1d(np.asarray(hs, float))
     tz = np.atleast_1d(np.asarray(tp, float)) / 1.4049
+    direction = np.broadcast_to(np.asarray(direction, float), hs.shape)
+    key = (float(lpp), hs.tobytes(), tz.tobytes(), np.ascontiguousarray(direction).tobytes())
+    if not (_VENT and _VENT[0][0] == key):
+        _VENT[:] = [(key, {})]
+    known = _VENT[0][1]
     out = np.ones((hs.size, len(names)))
     by_name = {t.name: t for t in layout.thrusters}
     for k, name in enumerate(names):
@@ -59,8 +70,10 @@ def ventilation_beta(layout, names, lpp, hs, tp, direction):
         if t.z is None or t.diameter is None or t.z <= 0:
             continue
         fwd, _ = thrust_pair(t, "dnv-l1")
-        out[:, k] = dnvf.ventilation_factor(fwd / dnvf.BETA_MISC, t.diameter, t.z, t.x, lpp, hs, tz,
-                                            np.broadcast_to(direction, hs.shape))
+        tkey = (name, fwd, t.diameter, t.z, t.x)          # the thruster's own inputs: an edited file misses
+        if tkey not in known:
+            known[tkey] = dnvf.ventilation_factor(fwd / dnvf.BETA_MISC, t.diameter, t.z, t.x, lpp, hs, tz, direction)
+        out[:, k] = known[tkey]
     return out
 
 
