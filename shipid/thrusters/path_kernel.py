@@ -21,14 +21,32 @@ import os
 
 import numpy as np
 
+def _sources_digest() -> str:
+    """A digest of the kernels' source files.  numba keys a cached function on its own file only, and the
+    primal-dual kernel (:mod:`.path_pd`) compiles this file's helpers into itself: an edit here must not
+    leave it cached with the old ones."""
+    import hashlib
+
+    h = hashlib.sha256()
+    here = os.path.dirname(os.path.abspath(__file__))
+    for name in ("path_kernel.py", "path_pd.py"):
+        try:
+            with open(os.path.join(here, name), "rb") as f:
+                h.update(f.read())
+        except OSError:
+            h.update(name.encode())
+    return h.hexdigest()[:16]
+
+
 def _cache_dir() -> str:
     """numba's cache beside the compiled simulation steps ($SHIPID_CACHE_DIR, else ~/.cache/shipid), so
-    that an install in a read-only site-packages still compiles the kernel only once."""
+    that an install in a read-only site-packages still compiles the kernels only once; one folder per
+    version of the kernels' sources.  A NUMBA_CACHE_DIR set by the user is taken as it is."""
     root = os.environ.get("SHIPID_CACHE_DIR")
     if root:
-        return os.path.join(root, "numba")
+        return os.path.join(root, "numba", _sources_digest())
     base = os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache")
-    return os.path.join(base, "shipid", "numba")
+    return os.path.join(base, "shipid", "numba", _sources_digest())
 
 
 os.environ.setdefault("NUMBA_CACHE_DIR", _cache_dir())

@@ -7,15 +7,19 @@ barrier's stages of t.  The structure of a step is the barrier's: per thruster a
 λ/s instead of 1/s²), one 3×3 Schur complement on the equality, solved twice (predictor and corrector)
 with the same factors.  The disc is the smooth constraint (|y|² − R²)/(2R) ≤ 0, so arcs stay exact.
 
-Measured on the benchmark layouts (``benchmarks/bench_capability.py``): about 3× fewer Newton steps per
-row than the barrier for the same x (the barrier's stages each need several centring steps; here every
-step both centres and moves the gap down by the adaptive σ = (μ_aff/μ)³).  A row that does not meet its
-tolerances within ``max_iter`` steps is handed back as not converged, and the caller solves it again with
-the barrier kernel: the answer never depends on this kernel alone.
+Measured on the benchmark layouts (``benchmarks/bench_capability.py``): 10–11 Newton steps per row on Level
+1's gauges and ~20 on the CPPP paths, where the barrier takes 44 and 52 (its stages each need several
+centring steps; here every step both centres and moves the gap down by the adaptive σ = (μ_aff/μ)³).  A row
+that does not meet its tolerances within ``max_iter`` steps, or stops making progress, is handed back as not
+converged, and the caller solves it again with the barrier kernel.
 
-A row converges when the equality holds (as the barrier's test: |E| ≤ min(1e-6, 1e-12 + 1e-3 |τ|)), the
-dual residual is below ``_DUAL_TOL`` and the complementarity gap Σ λ s is below max(``gap``,
-``gap_root``·√x): then x is within that gap of the row's maximum, the barrier's guarantee.
+A row converges when the force balance holds to 1e-9 + 1e-7 |τ| (force units), no force is outside its disc
+by more than 1e-7, the dual residual is below ``_DUAL_TOL`` of its largest term, and the weak-duality bound
+Σ λ s + Σ λ_d |r_g| + |νᵀE| is below max(``gap``, ``gap_root``·√x): then x is within that gap of the
+row's maximum, the barrier's guarantee.
+
+The helpers shared with :mod:`.path_kernel` are compiled into this kernel: numba's cache is keyed on this
+file alone, so the cache directory carries a digest of both files (:func:`.path_kernel._cache_dir`).
 """
 from __future__ import annotations
 
@@ -180,9 +184,11 @@ def _pd_rows_py(A, b, R, G, z0, prow, kind, pc, pw, pd, pbeta, grid_top, ttau, t
                 gy[k, 1] = g1 - (J[k, 0, 1] * nu[0] + J[k, 1, 1] * nu[1] + J[k, 2, 1] * nu[2])
                 det = h00 * h11 - h01 * h01
                 if not (det > 1e-13 * h00 * h11):
-                    # one constraint of the piece binds hard (λ/s → ∞): the block is rank one to rounding.
-                    # A relative 1e-12 on the diagonal keeps its inverse; it only damps the step along the
-                    # binding normal, which the complementarity steps set anyway
+                    # one constraint of the piece binds hard (λ/s → ∞) and the determinant has cancelled
+                    # (only possible with h01 ≠ 0: an edge not along an axis).  A relative 1e-12 on the
+                    # diagonal keeps the block invertible; it damps the step along the free tangent (whose
+                    # curvature it raises), which costs steps or a hand-over to the barrier, never accuracy:
+                    # the convergence test below is on the true residuals
                     dlt = 1e-12 * (h00 + h11) + 1e-300
                     h00 += dlt
                     h11 += dlt
@@ -192,13 +198,20 @@ def _pd_rows_py(A, b, R, G, z0, prow, kind, pc, pw, pd, pbeta, grid_top, ttau, t
                     det = 1.0
                 hinv[k, 0], hinv[k, 1], hinv[k, 2] = h11 / det, -h01 / det, h00 / det
             g_need = max(gap, gap_root * math.sqrt(max(x, 0.0)))
+            # weak duality at this point: x* − x ≤ Σλs + Σλ_d|r_g| + |νᵀE| (+ the dual residual's share,
+            # kept small by its own test); the three together must fit in the gap.  |νᵀE| matters where ν is
+            # large (a path nearly parallel to a face: |ν| ~ 1e2 seen on l3), where a force balance of 1e-8
+            # alone still moves x by 1e-6
+            nue = abs(nu[0] * E[0]) + abs(nu[1] * E[1]) + abs(nu[2] * E[2])
             # every test as a ratio to its tolerance: converged when the largest is ≤ 1
-            merit = max(em / (_EQ_ABS + _EQ_REL * tm), eg / (0.1 * g_need), eg_max / _DISC_TOL,
-                        rd / (_DUAL_TOL * dscale), eta / g_need)
+            merit = max(em / (_EQ_ABS + _EQ_REL * tm), (eta + eg + nue) / g_need, eg_max / _DISC_TOL,
+                        rd / (_DUAL_TOL * dscale))
+            # numba's max drops a NaN after its first argument: test every term, not only the result
+            if not sane or not (math.isfinite(merit) and math.isfinite(eta) and math.isfinite(eg)
+                                and math.isfinite(nue) and math.isfinite(rd)):
+                break
             if merit <= 1.0:
                 ok = True
-                break
-            if not sane or not math.isfinite(eta):
                 break
             # a row that stopped making progress (a piece combination that cannot deliver its load, or
             # rounding at the end) is handed to the barrier now rather than after max_iter steps

@@ -117,3 +117,41 @@ def test_a_row_it_cannot_close_is_left_to_the_barrier():
                                              max(1.0, 0.01 * nu / path_limit.GAP ** 0.5), 30, 25.0)
     assert not ok_solver.any() and not okb.any()
     np.testing.assert_array_equal(x, xb)
+
+
+def test_a_path_nearly_parallel_to_a_face_is_within_the_gap_or_handed_on():
+    """A square piece |y₀|, |y₁| ≤ 1 and the path τ = (x, 1 − θ/2 + θx, 0): the maximum is x* = 0.5 exactly,
+    and for small θ the equality's multiplier ν grows like 1/θ, so a force balance of 1e-8 alone moves x by
+    |νᵀE| ≫ the gap.  Each row is within the gap of x* or not converged (and then the barrier's)."""
+    th = np.array([1e-2, 1e-3, 3e-4, 1e-4, 3e-5, 1e-5])
+    m = th.size
+    A = np.zeros((m, 1, 4, 2))
+    A[:, 0] = [[0, 1], [0, -1], [1, 0], [-1, 0]]
+    b, R, z0 = np.ones((m, 1, 4)), np.zeros((m, 1)), np.zeros((m, 1, 2))
+    G = np.zeros((m, 1, 3, 2))
+    G[:, 0, 0, 0] = G[:, 0, 1, 1] = 1.0
+    c = np.zeros((m, 3))
+    c[:, 1] = 1.0 - 0.5 * th
+    w = np.zeros((m, 3))
+    w[:, 0], w[:, 1] = 1.0, th
+    path = PolyPath(c, w, np.zeros((m, 3)), np.ones((m, 1)))
+    x, _, _, ok = path_pd.pd_rows(A, b, R, G, z0, np.arange(m), path, 1.25, path_limit.GAP)
+    assert ok[:2].all()                                     # the ordinary ones converge
+    assert np.all(~ok | (np.abs(x - 0.5) <= path_limit.GAP)), (x - 0.5, ok)
+
+
+def test_a_tabulated_path_gives_the_polynomial_paths_limit():
+    """Level 1's paths are tables (kind 1, linear between nodes): a straight path tabulated exactly gives the
+    same x as the same path as a polynomial, to the gap, on the semi-sub's root nodes."""
+    layout = load_thrusters(DATA / "l6_semisub.toml")
+    tab = piece_tables(case_shapes(layout, failure_cases(layout)[0], "dnv-l1", 128))
+    A, b, R, G, z0, prow, poly = _rows(tab, 120, 9, curved=False)
+    nodes = 41
+    xs = np.linspace(0.0, 1.25, nodes)
+    tau = poly.c[:, None, :] + xs[None, :, None] * poly.w[:, None, :]
+    table = path_limit.TablePath(tau, np.ones((len(prow), 1, len(tab.n_pieces))), 1.25)
+    xp, _, _, okp = path_pd.pd_rows(A, b, R, G, z0, prow, poly, 1.25, path_limit.GAP)
+    xt, _, _, okt = path_pd.pd_rows(A, b, R, G, z0, prow, table, 1.25, path_limit.GAP)
+    both = okp & okt
+    assert both.mean() > 0.95
+    assert np.all(np.abs(xt[both] - xp[both]) <= 2.0 * path_limit.GAP)
