@@ -48,21 +48,24 @@ def table_environment(speed):
     return np.interp(v, t[:, 1], t[:, 2]), tp, np.interp(v, t[:, 1], t[:, 4])
 
 
-_VENT: list = []     # [(key, {thruster: β column})]: the last sea-state path's factors, shared by the cases
+_VENT: dict = {}     # sea-state path -> {thruster: β column}: the last few paths' factors, shared by the cases
+_VENT_PATHS = 4      # a case asks for two paths (the tabulated limit path and the Table 2-1 rows): keep both
 
 
 def ventilation_beta(layout, names, lpp, hs, tp, direction):
     """β_vent per working thruster (M, T) for sea states (M,); 1 where depth or diameter is unknown.
 
     A thruster's factor depends on its own data and the sea state only, not on which others work: the
-    factors of the last path asked for are kept, so the thruster cases of a study compute them once."""
+    factors of the last few paths asked for are kept, so the thruster cases of a study compute them once."""
     hs = np.atleast_1d(np.asarray(hs, float))
     tz = np.atleast_1d(np.asarray(tp, float)) / 1.4049
     direction = np.broadcast_to(np.asarray(direction, float), hs.shape)
     key = (float(lpp), hs.tobytes(), tz.tobytes(), np.ascontiguousarray(direction).tobytes())
-    if not (_VENT and _VENT[0][0] == key):
-        _VENT[:] = [(key, {})]
-    known = _VENT[0][1]
+    if key not in _VENT:
+        while len(_VENT) >= _VENT_PATHS:
+            del _VENT[next(iter(_VENT))]                  # the oldest path
+        _VENT[key] = {}
+    known = _VENT[key]
     out = np.ones((hs.size, len(names)))
     by_name = {t.name: t for t in layout.thrusters}
     for k, name in enumerate(names):
