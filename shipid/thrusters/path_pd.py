@@ -60,6 +60,17 @@ def _inside_linear(A, b, r, y, dy, alpha, x, dx, X, nk):
     return True
 
 
+def _pair_step(s, lam, ds, c, a_p, a_d):
+    """One constraint's multiplier step Δλ = c/s − λ − λΔs/s for its slack step ``ds`` and complementarity
+    target ``c``, and the largest primal / dual steps ``a_p``, ``a_d`` that keep s and λ non-negative."""
+    dl = c / s - lam - lam * ds / s
+    if ds < 0.0:
+        a_p = min(a_p, -s / ds)
+    if dl < 0.0:
+        a_d = min(a_d, -lam / dl)
+    return dl, a_p, a_d
+
+
 def _pd_rows_py(A, b, R, G, z0, prow, kind, pc, pw, pd, pbeta, grid_top, ttau, tbeta, X, gap, gap_root, max_iter,
                 x_out, y_out, lam_out, ok_out, steps_out):
     n, t, kk = A.shape[0], A.shape[1], A.shape[2]
@@ -72,7 +83,6 @@ def _pd_rows_py(A, b, R, G, z0, prow, kind, pc, pw, pd, pbeta, grid_top, ttau, t
     jx = np.empty(3)
     y = np.empty((t, 2))
     dy = np.empty((t, 2))
-    gy = np.empty((t, 2))
     hinv = np.empty((t, 3))
     J = np.empty((t, 3, 2))
     S = np.empty((3, 3))
@@ -180,8 +190,6 @@ def _pd_rows_py(A, b, R, G, z0, prow, kind, pc, pw, pd, pbeta, grid_top, ttau, t
                     h01 += w * q0 * q1
                     h11 += ld[k] / rr + w * q1 * q1
                 rd = max(rd, abs(g0), abs(g1))
-                gy[k, 0] = g0 - (J[k, 0, 0] * nu[0] + J[k, 1, 0] * nu[1] + J[k, 2, 0] * nu[2])   # the λ part only
-                gy[k, 1] = g1 - (J[k, 0, 1] * nu[0] + J[k, 1, 1] * nu[1] + J[k, 2, 1] * nu[2])
                 det = h00 * h11 - h01 * h01
                 if not (det > 1e-13 * h00 * h11):
                     # one constraint of the piece binds hard (λ/s → ∞) and the determinant has cancelled
@@ -300,34 +308,16 @@ def _pd_rows_py(A, b, R, G, z0, prow, kind, pc, pw, pd, pbeta, grid_top, ttau, t
                 for k in range(t):
                     for j in range(nk[k]):
                         ds = -(A[r, k, j, 0] * dy[k, 0] + A[r, k, j, 1] * dy[k, 1])
-                        c = cl[k, j] if phase == 1 else 0.0
-                        dl = c / sl[k, j] - ll[k, j] - ll[k, j] * ds / sl[k, j]
                         dsl[k, j] = ds
-                        dll[k, j] = dl
-                        if ds < 0.0:
-                            a_p = min(a_p, -sl[k, j] / ds)
-                        if dl < 0.0:
-                            a_d = min(a_d, -ll[k, j] / dl)
+                        dll[k, j], a_p, a_d = _pair_step(sl[k, j], ll[k, j], ds, cl[k, j] if phase == 1 else 0.0, a_p, a_d)
                     if R[r, k] > 0.0:
                         ds = -(rg2[k] if phase == 1 else rg[k]) - (y[k, 0] * dy[k, 0] + y[k, 1] * dy[k, 1]) / R[r, k]
-                        c = cd[k] if phase == 1 else 0.0
-                        dl = c / sd[k] - ld[k] - ld[k] * ds / sd[k]
                         dsd[k] = ds
-                        dld[k] = dl
-                        if ds < 0.0:
-                            a_p = min(a_p, -sd[k] / ds)
-                        if dl < 0.0:
-                            a_d = min(a_d, -ld[k] / dl)
+                        dld[k], a_p, a_d = _pair_step(sd[k], ld[k], ds, cd[k] if phase == 1 else 0.0, a_p, a_d)
                 for i in range(2):
                     ds = -dx if i == 0 else dx
-                    c = cx[i] if phase == 1 else 0.0
-                    dl = c / sx[i] - lx[i] - lx[i] * ds / sx[i]
                     dsx[i] = ds
-                    dlx[i] = dl
-                    if ds < 0.0:
-                        a_p = min(a_p, -sx[i] / ds)
-                    if dl < 0.0:
-                        a_d = min(a_d, -lx[i] / dl)
+                    dlx[i], a_p, a_d = _pair_step(sx[i], lx[i], ds, cx[i] if phase == 1 else 0.0, a_p, a_d)
                 if phase == 0:
                     # Mehrotra: the complementarity the affine step would reach sets the centring
                     a = min(a_p, a_d)
@@ -395,6 +385,7 @@ def _pd_rows_py(A, b, R, G, z0, prow, kind, pc, pw, pd, pbeta, grid_top, ttau, t
 
 if AVAILABLE:
     _inside_linear = _pk.numba.njit(cache=True, nogil=True, error_model="numpy")(_inside_linear)
+    _pair_step = _pk.numba.njit(cache=True, nogil=True, error_model="numpy", inline="always")(_pair_step)
     _pd_rows = _pk.numba.njit(cache=True, nogil=True, error_model="numpy")(_pd_rows_py)
 else:                                    # pragma: no cover
     _pd_rows = None
